@@ -12,6 +12,14 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
+# ccache, when installed, makes rebuilds of unchanged files (fresh clones, CI, worktrees) cheap.
+option(DUALMAP_USE_CCACHE "Compile through ccache when it is installed" ON)
+find_program(DUALMAP_CCACHE ccache)
+if(DUALMAP_USE_CCACHE AND DUALMAP_CCACHE)
+  set(CMAKE_C_COMPILER_LAUNCHER "${DUALMAP_CCACHE}")
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${DUALMAP_CCACHE}")
+endif()
+
 option(DUALMAP_WITH_VULKAN "Build the Vulkan (lavapipe / GPU) back-end" ON)
 option(DUALMAP_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(DUALMAP_BUILD_BENCH "Build the Google Benchmark targets" ON)
