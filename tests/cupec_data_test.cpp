@@ -10,6 +10,7 @@
 #include "host/core/error.hpp"
 #include "host/eval/segcomp.hpp"
 #include "host/io/scan_io.hpp"
+#include "host/vk/available.hpp"
 #include "host/seg/cupec/cupec.hpp"
 #include "kernels/mesh.hpp"
 #include "kernels/normals.hpp"
@@ -108,13 +109,11 @@ TEST(CupecData, SameLabelsOnEveryBackendAndThreadCount) {
   const Pipeline ref = segment(scan, {Backend::Serial, 1});
   for (Backend b : {Backend::Tbb, Backend::OpenMP, Backend::Vulkan})
     for (int threads : {1, 2}) {
-      Pipeline run;
-      try {
-        run = segment(scan, {b, threads});
-      } catch (const Error& e) {
-        if (b == Backend::Vulkan) GTEST_SKIP() << "no Vulkan device: " << e.what();
-        throw;
-      }
+      // Vulkan is skipped only when this machine has no device (ctest points VK_DRIVER_FILES
+      // at lavapipe); with a device, any error fails the test.
+      if (b == Backend::Vulkan && !vulkan_available())
+        GTEST_SKIP() << "no Vulkan device: " << vulkan_unavailable_reason();
+      const Pipeline run = segment(scan, {b, threads});
       EXPECT_EQ(run.seg.label, ref.seg.label) << backend_name(b) << " x" << threads;
     }
 }

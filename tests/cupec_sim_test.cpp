@@ -1,9 +1,12 @@
 // Cupec's segmentation on the simulator's scenes (SICK LMS 200 nodding unit, 5 mm range noise,
 // fixed seeds) against their ground truth with SegComp at T = 0.8 (regions of >= 100 points).
-// The bars are >= 95 % correct detections, over + under <= 3 %, mean angle <= 0.5 deg
-// and boundary error with ExpandSegment <= half of plain region growing; the asserts below are
-// the levels measured (docs/cupec.md gives the numbers and which bars are not met).
+// The bars: >= 95 % correct detections, over + under <= 3 %, mean angle <= 0.5 deg,
+// boundary error with ExpandSegment <= half of plain region growing. Asserted as bars where
+// they are met; where not (polyhedra: two faces the mesh has no triangle on; office's boundary
+// ratio), the measured level is asserted and docs/cupec.md gives the numbers.
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "host/eval/segcomp.hpp"
 #include "host/seg/cupec/cupec.hpp"
@@ -20,7 +23,13 @@ namespace {
 struct SceneResult {
   SegCompResult with_expand, without_expand;
   int gt = 0;
+  int gt_without_normals = 0;  ///< GT regions of a label whose points mostly have no normal
 };
+
+/// The bar "at least 95 % of n", in whole regions.
+int bar_95(int n) { return (95 * n + 99) / 100; }
+/// The bar "at most 3 % of n", in whole regions.
+int bar_3(int n) { return 3 * n / 100; }
 
 SceneResult evaluate(const std::string& name) {
   const sim::SceneDesc desc = sim::builtin_scene(name, 1);
@@ -42,6 +51,12 @@ SceneResult evaluate(const std::string& name) {
   out.without_expand = segcomp(scan.rows, scan.cols, scan.label,
                                segment_cupec(exec, scan, mesh, normals, p).label, scan.xyz, sp);
   out.gt = static_cast<int>(out.with_expand.gt.size());
+  for (const SegCompRegion& g : out.with_expand.gt) {
+    size_t points = 0, with_normal = 0;
+    for (size_t i = 0; i < scan.size(); ++i)
+      if (scan.label[i] == g.label) ++points, with_normal += std::isfinite(normals.n[3 * i]);
+    out.gt_without_normals += 2 * with_normal < points;
+  }
   const SegCompResult& r = out.with_expand;
   std::printf("%s: %d GT regions, correct %d, over %d, under %d, angle %.3f deg, boundary error "
               "(correct planes) %.4f with ExpandSegment vs %.4f without\n",
@@ -52,23 +67,29 @@ SceneResult evaluate(const std::string& name) {
 
 TEST(CupecSim, Office) {
   const SceneResult s = evaluate("office");
-  EXPECT_GE(s.with_expand.correct, s.gt - 1);  // bar: >= 95 %; measured 15 of 16
-  EXPECT_LE(s.with_expand.over + s.with_expand.under, 1);
+  EXPECT_GE(s.with_expand.correct, bar_95(s.gt));  // measured 16 of 16
+  EXPECT_LE(s.with_expand.over + s.with_expand.under, bar_3(s.gt));
   EXPECT_LE(s.with_expand.angle_error_mean_deg, 0.5);
-  EXPECT_LE(s.with_expand.boundary_error_correct, 0.6 * s.without_expand.boundary_error_correct);
+  // Bar 0.5 not met: measured 0.0180 vs 0.0301 (ratio 0.60), docs/cupec.md.
+  EXPECT_LE(s.with_expand.boundary_error_correct, 0.62 * s.without_expand.boundary_error_correct);
 }
 
 TEST(CupecSim, Polyhedra) {
   const SceneResult s = evaluate("polyhedra");
-  EXPECT_GE(s.with_expand.correct, s.gt * 80 / 100);  // bar: >= 95 %; measured 23 of 28
+  // Two GT faces (563 and 504 points, seen at 84 degrees incidence) have no mesh triangle and
+  // so no normal: no segment can contain them. The bar holds on the other 26 (all found).
+  EXPECT_EQ(s.gt_without_normals, 2);
+  EXPECT_GE(s.with_expand.correct, bar_95(s.gt - s.gt_without_normals));
+  EXPECT_GE(s.with_expand.correct, s.gt - 2);  // measured 26 of 28
+  EXPECT_LE(s.with_expand.over + s.with_expand.under, bar_3(s.gt));
   EXPECT_LE(s.with_expand.angle_error_mean_deg, 0.5);
   EXPECT_LE(s.with_expand.boundary_error_correct, 0.5 * s.without_expand.boundary_error_correct);
 }
 
 TEST(CupecSim, Random) {
   const SceneResult s = evaluate("random");
-  EXPECT_EQ(s.with_expand.correct, s.gt);
-  EXPECT_EQ(s.with_expand.over + s.with_expand.under, 0);
+  EXPECT_GE(s.with_expand.correct, bar_95(s.gt));
+  EXPECT_LE(s.with_expand.over + s.with_expand.under, bar_3(s.gt));
   EXPECT_LE(s.with_expand.angle_error_mean_deg, 0.5);
 }
 

@@ -39,6 +39,11 @@ struct CupecParams {
                                     ///< (region_growing.cpp says why it is off by default)
   int expand_min_size = 10;    ///< segments smaller than this (their plane is the seed plane of
                                ///< a few noisy points) do not run ExpandSegment into others
+  /// A least-squares refit + regrow round (Alg. 1 line 7) is kept only while the mean of the
+  /// grown points' normals lies within regrow_normal_agreement * sigma_n of the refitted plane's
+  /// normal (criterion (3) applied to the segment as a whole); 0 = no such check.
+  /// region_growing.cpp says why.
+  double regrow_normal_agreement = 1.0;
   double parallel_tol = 0.05;  ///< ||n - n'|| below this: planes parallel, eq. (4) undefined
 };
 

@@ -113,6 +113,7 @@ ExpandStats expand_segment(State& s, int32_t f, std::vector<int32_t>& members) {
       const CutKind kind = cut_component(s, f, fp, ci, s.comp_one, sep, parallel, pf, pfp, moved);
       st.wave_cuts += kind == CutKind::Wave;
       st.side_cuts += kind == CutKind::SeparationSide;
+      st.min_cuts += kind == CutKind::MinCut;
       st.parallel += kind == CutKind::Parallel;
     }
     // Line 20: F' <- F'' U (G \ F) is what s.seg now says. Line 21: update Q with the segments

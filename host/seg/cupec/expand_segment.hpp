@@ -15,6 +15,7 @@ struct ExpandStats {
   int connected = 0;     ///< Connect calls that joined several components of F''
   int wave_cuts = 0;     ///< components split by the optimal cut
   int side_cuts = 0;     ///< components split by the separation plane's side (no cut found)
+  int min_cuts = 0;      ///< components split by the minimum cut (min_cut.hpp)
   int parallel = 0;      ///< components split by criterion (2) (parallel planes)
   int taken = 0;         ///< vertices moved from neighbours into F
 };

@@ -27,9 +27,10 @@ void init_state(State& s, const Exec& exec, const Scan& scan, const Mesh& mesh,
     throw Error(who, "mesh does not match the scan grid");
   if (normals.n.size() != 3 * scan.size()) throw Error(who, "normals do not match the scan grid");
   if (!(p.sigma_p > 0) || !(p.noise_factor > 0) || !(p.sigma_p_min > 0) || !(p.sigma_p_per_m >= 0) || !(p.sigma_n > 0) || p.min_size < 1 ||
-      p.refits < 0 || p.expand_min_size < 0 || !(p.parallel_tol > 0))
+      p.refits < 0 || p.expand_min_size < 0 || !(p.parallel_tol > 0) || !(p.regrow_normal_agreement >= 0))
     throw Error("cupec", "parameter out of range (sigma_p >= 0, noise_factor > 0, sigma_p_min > 0, sigma_p_per_m >= 0, sigma_n > 0, "
-                         "min_size >= 1, refits >= 0, expand_min_size >= 0, parallel_tol > 0)");
+                         "min_size >= 1, refits >= 0, expand_min_size >= 0, parallel_tol > 0, "
+                         "regrow_normal_agreement >= 0)");
   s.rows = scan.rows;
   s.cols = scan.cols;
   s.n = scan.size();
@@ -94,6 +95,7 @@ void init_state(State& s, const Exec& exec, const Scan& scan, const Mesh& mesh,
   s.tri_parent.resize(2 * s.n);
   s.cut_mask.assign(s.n, 0);
   s.he_seen.assign(s.n, 0);
+  s.flow.assign(6 * s.n, 0);
 }
 
 }  // namespace dualmap::cupec

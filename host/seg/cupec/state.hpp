@@ -83,6 +83,7 @@ struct State {
   StampMap<int32_t> comp, dist, parent, tri_dist, tri_parent;
   std::vector<uint8_t> cut_mask;  ///< per vertex: bit k = edge (v, v + delta[k]) is cut, k < 3
   std::vector<uint8_t> he_seen;   ///< per vertex: bit k = boundary half-edge (v, k) traced
+  std::vector<int8_t> flow;       ///< min_cut: flow on directed edge (v, k) at 6 v + k, else 0
 
   Eigen::Vector3d point(int v) const {
     return {xyz[3 * v], xyz[3 * v + 1], xyz[3 * v + 2]};

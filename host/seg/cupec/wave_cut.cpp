@@ -1,5 +1,7 @@
 #include "host/seg/cupec/wave_cut.hpp"
 
+#include "host/seg/cupec/min_cut.hpp"
+
 #include <climits>
 #include <utility>
 #include <cmath>
@@ -219,8 +221,15 @@ CutKind cut_component(State& s, int32_t f, int32_t fp, int32_t ci, const std::ve
     return (s.cut_mask[lo] >> bit & 1) != 0;
   };
 
+  // Not exactly one pair of boundary segments (G_i touches F or F'' along several arcs, or on
+  // several boundary cycles): the report's two-segment wave does not apply; the same optimal
+  // cut (same edge costs) is taken as a minimum F-F'' cut instead (min_cut.hpp).
+  if (runs.size() != 4) {
+    min_cut_component(s, f, fp, ci, gi, sep, moved);
+    return CutKind::MinCut;
+  }
   CutKind kind = CutKind::SeparationSide;
-  if (runs.size() == 4) {
+  {
     // Alg. 2 line 15: the optimal cut. Wave propagation (0-1 BFS) over the triangles of H from
     // the first boundary segment to the second; stepping from a triangle to its neighbour
     // crosses (cuts) their shared mesh edge at cost 0 when the separation plane separates the
@@ -294,9 +303,9 @@ CutKind cut_component(State& s, int32_t f, int32_t fp, int32_t ci, const std::ve
   }
 
   // Alg. 2 line 19: grow F into G_i until reaching the cut. Steps run along mesh edges of H
-  // (an edge of G_i outside H could bypass the cut) that are not cut. Without a pair of boundary
-  // segments (a G_i touching F and F'' only on different boundary cycles, or on more than two
-  // segments) the cut is the set of edges the separation plane crosses (all of cost 0).
+  // (an edge of G_i outside H could bypass the cut) that are not cut. When the wave found no
+  // path (the segments are not joined through H) the cut is the set of edges the separation
+  // plane crosses (all of cost 0).
   auto blocked = [&](int v, int k) {
     if (kind == CutKind::Wave) return is_cut(v, k);
     return cut.cost(v, v + s.delta[k]) == 0;
@@ -319,7 +328,20 @@ CutKind cut_component(State& s, int32_t f, int32_t fp, int32_t ci, const std::ve
       q.push_back(u);
     });
   }
+  // The cut must separate F from F'' (Fig. 1(c)): when F, grown up to it, still touches F''
+  // through an edge the cut does not cross, the dual path found does not close off G_i
+  // (G_i pinched by other segments, a boundary segment next to the grid border) and the same
+  // optimum is taken from the min-cut form instead.
+  bool leaks = false;
+  for (size_t h = 0; h < q.size() && !leaks; ++h)
+    s.for_each_neighbour(q[h], [&](int u, int k) {
+      leaks |= cut.role(u) == kF2 && !blocked(q[h], k) && h_edge(q[h], k);
+    });
   for (int32_t v : marked) s.cut_mask[v] = 0;
+  if (leaks) {
+    min_cut_component(s, f, fp, ci, gi, sep, moved);
+    return CutKind::MinCut;
+  }
   // Alg. 2 line 20: these leave F' for F; the rest of G_i stays in F'.
   for (int32_t v : q) s.seg[v] = f;
   moved.insert(moved.end(), q.begin(), q.end());

@@ -12,7 +12,9 @@ namespace dualmap::cupec {
 /// How a component was split (for tests and statistics).
 enum class CutKind {
   Wave,           ///< the optimal cut from one F-F'' boundary segment to the other
-  SeparationSide, ///< no pair of boundary segments: cut = the edges the separation plane crosses
+  SeparationSide, ///< the wave found no path: cut = the edges the separation plane crosses
+  MinCut,         ///< no single pair of boundary segments, or the wave's cut does not separate
+                  ///< F from F'': the same optimal cut as a minimum cut (min_cut.hpp)
   Parallel,       ///< parallel planes: F takes the vertices where its criterion (2) is better
 };
 

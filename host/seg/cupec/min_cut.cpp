@@ -1,0 +1,133 @@
+#include "host/seg/cupec/min_cut.hpp"
+
+namespace dualmap::cupec {
+namespace {
+
+enum Role : uint8_t { kF, kF2, kGi, kOther };
+
+struct Graph {
+  State& s;
+  int32_t f, fp, ci;
+  const Plane& sep;
+
+  Role role(int v) const {
+    if (s.seg[v] == f) return kF;
+    if (s.in_g.contains(v)) return s.comp.get(v, -1) == ci ? kGi : kOther;
+    return s.seg[v] == fp ? kF2 : kOther;
+  }
+  bool side(int v) const { return s.distance(sep, v) >= 0.0; }
+  /// Residual capacity of the directed edge (v, v + delta[k]): cost (1 same side, 0 across)
+  /// minus the flow already on it.
+  int residual(int v, int k) const {
+    const int cap = side(v) == side(v + s.delta[k]) ? 1 : 0;
+    return cap - s.flow[6 * static_cast<size_t>(v) + k];
+  }
+};
+
+}  // namespace
+
+int min_cut_component(State& s, int32_t f, int32_t fp, int32_t ci, const std::vector<int32_t>& gi,
+                      const Plane& sep, std::vector<int32_t>& moved) {
+  Graph g{s, f, fp, ci, sep};
+  // Sources: F's vertices next to G_i (F is one terminal, so edges inside F need no capacity).
+  std::vector<int32_t>& sources = s.list_d;
+  sources.clear();
+  s.visited.clear();
+  for (int32_t v : gi)
+    s.for_each_neighbour(v, [&](int u, int) {
+      if (g.role(u) == kF && s.visited.add(u)) sources.push_back(u);
+    });
+  // An edge the flow may use from v: into G_i, or from G_i into F'' (the sinks).
+  auto usable = [&](int v, int u) {
+    const Role ru = g.role(u);
+    return ru == kGi || (ru == kF2 && g.role(v) == kGi);
+  };
+  std::vector<int32_t>& q = s.queue;
+  StampMap<int32_t>& level = s.dist;
+  StampMap<int32_t>& arc = s.parent;  // current-arc pointer of each vertex in this phase
+  std::vector<int32_t>& path = s.list_e;
+  int flow = 0;
+  for (;;) {
+    // Dinic phase 1: BFS levels from all sources over edges with residual capacity.
+    level.clear();
+    q.clear();
+    for (int32_t v : sources) level.set(v, 0), q.push_back(v);
+    bool reached = false;
+    for (size_t h = 0; h < q.size(); ++h) {
+      const int v = q[h];
+      if (g.role(v) == kF2) continue;  // a sink: the path ends here
+      const int32_t lv = level.get(v, 0);
+      s.for_each_neighbour(v, [&](int u, int k) {
+        if (level.has(u) || !usable(v, u) || g.residual(v, k) <= 0) return;
+        level.set(u, lv + 1);
+        q.push_back(u);
+        reached |= g.role(u) == kF2;
+      });
+    }
+    if (!reached) break;
+    // Dinic phase 2: blocking flow by depth-first search along level + 1 edges, unit steps
+    // (every capacity is 0 or 1), with a current-arc pointer per vertex.
+    arc.clear();
+    for (int32_t src : sources) {
+      path.assign(1, src);
+      while (!path.empty()) {
+        const int v = path.back();
+        if (path.size() > 1 && g.role(v) == kF2) {
+          for (size_t i = 0; i + 1 < path.size(); ++i) {  // augment by 1 along the path
+            const int a = path[i], b = path[i + 1];
+            for (int k = 0; k < 6; ++k)
+              if (a + s.delta[k] == b) {
+                ++s.flow[6 * static_cast<size_t>(a) + k];
+                --s.flow[6 * static_cast<size_t>(b) + (k + 3) % 6];
+              }
+          }
+          ++flow;
+          path.resize(1);
+          continue;
+        }
+        int k = arc.get(v, 0);
+        const int32_t lv = level.get(v, -1);
+        for (; k < 6; ++k) {
+          if (!(s.nbr[v] >> k & 1)) continue;
+          const int u = v + s.delta[k];
+          if (level.get(u, -1) == lv + 1 && usable(v, u) && g.residual(v, k) > 0) break;
+        }
+        arc.set(v, k);
+        if (k < 6) {
+          path.push_back(v + s.delta[k]);
+        } else {
+          level.set(v, -2);  // dead end for the rest of this phase
+          path.pop_back();
+        }
+      }
+    }
+  }
+  // The source side of the minimum cut: G_i vertices reachable from F with residual capacity.
+  // Alg. 2 line 19: F grows into these; the rest of G_i stays in F'.
+  s.visited.clear();
+  q.clear();
+  for (int32_t v : sources) s.visited.insert(v), q.push_back(v);
+  const size_t first_gi = q.size();
+  for (size_t h = 0; h < q.size(); ++h) {
+    const int v = q[h];
+    s.for_each_neighbour(v, [&](int u, int k) {
+      if (s.visited.contains(u) || g.role(u) != kGi || g.residual(v, k) <= 0) return;
+      s.visited.insert(u);
+      q.push_back(u);
+    });
+  }
+  for (size_t h = first_gi; h < q.size(); ++h) {
+    s.seg[q[h]] = f;
+    moved.push_back(q[h]);
+  }
+  // Clear the flow on every edge touched (each has an end in G_i).
+  for (int32_t v : gi) {
+    for (int k = 0; k < 6; ++k) s.flow[6 * static_cast<size_t>(v) + k] = 0;
+    s.for_each_neighbour(v, [&](int u, int) {
+      for (int k = 0; k < 6; ++k) s.flow[6 * static_cast<size_t>(u) + k] = 0;
+    });
+  }
+  return flow;
+}
+
+}  // namespace dualmap::cupec
