@@ -238,7 +238,9 @@ TEST_F(Batch, CliOptionErrors) {
            {inputs_[0] + " --shard x", "--shard: expected I/N"},
            {inputs_[0] + " -j 0", "-j: needs at least 1"},
            {"--list " + (dir_ / "nolist.txt").string(), "cannot read the list file"},
-           {inputs_[0] + " --map", "--map: not available yet"},
+           {inputs_[0] + " --depth 3", "--depth: only applies with --map"},
+           {inputs_[0] + " --method cupec --simplify squares", "--simplify: method 'cupec' has no"},
+           {inputs_[0] + " --map --depth 30", "octree: depth must be in 1..16"},
            {"", "no input scans"},
            {inputs_[0] + " --method nosuch", "--method: unknown"}}) {
     const CliRun r = run("batch " + c.args + out);

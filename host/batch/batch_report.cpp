@@ -11,6 +11,7 @@ const char* status_name(ScanStatus s) {
     case ScanStatus::ok: return "ok";
     case ScanStatus::failed: return "failed";
     case ScanStatus::skipped: return "skipped";
+    case ScanStatus::interrupted: return "interrupted";
   }
   return "?";
 }
@@ -21,22 +22,25 @@ BatchTotals count_records(const std::vector<ScanRecord>& records, double wall_s)
   for (const ScanRecord& r : records) {
     if (r.status == ScanStatus::ok) ++t.ok;
     else if (r.status == ScanStatus::failed) ++t.failed;
+    else if (r.status == ScanStatus::interrupted) ++t.interrupted;
     else ++t.skipped;
   }
   return t;
 }
 
-void write_batch_json(const std::string& path, const std::string& method, int jobs,
-                      size_t shard_index, size_t shard_count,
+void write_batch_json(const std::string& path, const ReportHeader& h,
                       const std::vector<ScanRecord>& records, double wall_s) {
   const BatchTotals t = count_records(records, wall_s);
   nlohmann::ordered_json j;
-  j["method"] = method;
-  j["jobs"] = jobs;
-  j["shard"] = {{"index", shard_index}, {"count", shard_count}};
+  j["method"] = h.method;
+  j["mode"] = h.mode;
+  j["jobs"] = h.jobs;
+  j["shard"] = {{"index", h.shard_index}, {"count", h.shard_count}};
+  j["interrupted"] = !h.interrupted_by.empty();
+  j["interrupted_by"] = h.interrupted_by;
   const size_t processed = t.ok + t.failed;
   j["totals"] = {{"scans", records.size()}, {"ok", t.ok},          {"failed", t.failed},
-                 {"skipped", t.skipped},    {"wall_s", wall_s},
+                 {"skipped", t.skipped},    {"interrupted", t.interrupted}, {"wall_s", wall_s},
                  {"scans_per_s", wall_s > 0 ? processed / wall_s : 0.0}};
   nlohmann::ordered_json scans = nlohmann::ordered_json::array();
   for (const ScanRecord& r : records) {

@@ -20,9 +20,10 @@
 #include "host/core/atomic_file.hpp"
 #include "host/core/error.hpp"
 #include "host/core/scan.hpp"
+#include "host/dualmap/dual_map_io.hpp"
 #include "host/io/scan_io.hpp"
+#include "host/pipeline/map_scan.hpp"
 #include "host/pipeline/segment_scan.hpp"
-#include "host/seg/outputs.hpp"
 
 namespace dualmap::batch {
 
@@ -40,15 +41,28 @@ struct Job {
   size_t index = 0;
   ScanRecord record;
   std::optional<Scan> scan;
-  std::optional<SegmentScanResult> result;
+  std::optional<SegmentScanResult> result;  // segment mode
+  std::optional<DualMap> map;                // --map
   bool active() const { return record.status == ScanStatus::ok && scan.has_value(); }
 };
+
+bool stop_requested(const BatchConfig& c) { return c.stop && c.stop->load(); }
+
+// A scan in flight when the stop came, before its writing began: dropped.
+void discard(Job& job) {
+  job.record.status = ScanStatus::interrupted;
+  job.record.error = job.record.input + ": interrupted before its outputs were written";
+  job.scan.reset();
+  job.result.reset();
+  job.map.reset();
+}
 
 void fail(Job& job, const std::string& what) {
   job.record.status = ScanStatus::failed;
   job.record.error = what;
   job.scan.reset();
   job.result.reset();
+  job.map.reset();
 }
 
 // Runs one stage of a job, turning any exception into a failed record.
@@ -77,17 +91,22 @@ void publish(const fs::path& tmp, const fs::path& final_dir) {
 }  // namespace
 
 const std::vector<std::string>& segment_output_files() {
-  static const std::vector<std::string> files = {"labels.pcd", "surfels.json", "segments.ply",
-                                                 "segments.png"};
+  static const std::vector<std::string> files = segment_scan_files(false);
   return files;
 }
 
-bool outputs_complete(const std::string& dir) {
+std::vector<std::string> expected_outputs(const BatchConfig& config, const SegmentMethod& method) {
+  return config.map ? dual_map_files() : segment_scan_files(method.simplifies);
+}
+
+bool outputs_complete(const std::string& dir, const std::vector<std::string>& files) {
   std::error_code ec;
-  for (const std::string& f : segment_output_files())
+  for (const std::string& f : files)
     if (!fs::is_regular_file(fs::path(dir) / f, ec)) return false;
   return true;
 }
+
+bool outputs_complete(const std::string& dir) { return outputs_complete(dir, segment_output_files()); }
 
 std::string report_path(const BatchConfig& config) {
   const std::string name =
@@ -103,6 +122,7 @@ std::vector<ScanRecord> run_batch(const std::vector<BatchInput>& inputs,
                                              std::to_string(config.jobs) + ")");
   ensure_output_dir(config.out_dir);
   const fs::path out(config.out_dir);
+  const std::vector<std::string> expected = expected_outputs(config, method);
   const int threads = thread_count(Exec{Backend::Tbb, config.exec.threads});
   Exec kernel_exec = config.exec;
   if (kernel_exec.backend == Backend::OpenMP)
@@ -127,8 +147,8 @@ std::vector<ScanRecord> run_batch(const std::vector<BatchInput>& inputs,
         tbb::make_filter<void, Job*>(
             tbb::filter_mode::serial_in_order,
             [&](tbb::flow_control& fc) -> Job* {
-              if (next >= inputs.size()) {
-                fc.stop();
+              if (next >= inputs.size() || stop_requested(config)) {
+                fc.stop();  // no new scan after SIGINT / SIGTERM
                 return nullptr;
               }
               auto job = std::make_unique<Job>();
@@ -136,7 +156,7 @@ std::vector<ScanRecord> run_batch(const std::vector<BatchInput>& inputs,
               const BatchInput& in = inputs[next++];
               job->record.input = in.path;
               job->record.output = (out / in.stem).string();
-              if (config.resume && outputs_complete(job->record.output))
+              if (config.resume && outputs_complete(job->record.output, expected))
                 job->record.status = ScanStatus::skipped;
               return job.release();
             }) &
@@ -145,6 +165,10 @@ std::vector<ScanRecord> run_batch(const std::vector<BatchInput>& inputs,
                 tbb::filter_mode::parallel,
                 [&](Job* job) {
                   if (job->record.status != ScanStatus::ok) return job;
+                  if (stop_requested(config)) {
+                    discard(*job);
+                    return job;
+                  }
                   guarded(*job, [&] {
                     const auto t0 = Clock::now();
                     job->scan = read_scan(job->record.input);
@@ -154,19 +178,41 @@ std::vector<ScanRecord> run_batch(const std::vector<BatchInput>& inputs,
                   });
                   return job;
                 }) &
-            // 3. Kernels and host stages: mesh, normals, method, surfel graph.
+            // 3. Kernels and host stages: mesh, normals, method, surfel graph, stages 6-7
+            //    (or, with --map, the segmentation and a one-scan dual map).
             tbb::make_filter<Job*, Job*>(
                 tbb::filter_mode::parallel,
                 [&](Job* job) {
                   if (!job->active()) return job;
+                  if (stop_requested(config)) {
+                    discard(*job);
+                    return job;
+                  }
                   guarded(*job, [&] {
+                    auto& st = job->record.stage_ms;
+                    if (config.map) {
+                      auto t0 = Clock::now();
+                      const Segmentation seg =
+                          segment_for_map(kernel_exec, *job->scan, method, config.options);
+                      st.emplace_back("segment", ms_since(t0));
+                      t0 = Clock::now();
+                      job->map.emplace(config.map_options);
+                      job->map->add_scan(kernel_exec, *job->scan, seg);
+                      job->map->finish();
+                      st.emplace_back("map", ms_since(t0));
+                      job->record.segments = seg.segment_count();
+                      return;
+                    }
                     job->result = segment_scan(kernel_exec, *job->scan, method, config.options);
                     const SegmentScanResult& r = *job->result;
-                    auto& st = job->record.stage_ms;
                     st.emplace_back("mesh", r.mesh_ms);
                     st.emplace_back("normals", r.normals_ms);
                     st.emplace_back("method", r.method_ms);
                     st.emplace_back("surfel graph", r.graph_ms);
+                    if (r.planes) {
+                      st.emplace_back("refine", r.planes->refine_ms);
+                      st.emplace_back("simplify", r.planes->simplify_ms);
+                    }
                     job->record.segments = r.seg.segment_count();
                   });
                   return job;
@@ -175,7 +221,11 @@ std::vector<ScanRecord> run_batch(const std::vector<BatchInput>& inputs,
             tbb::make_filter<Job*, Job*>(
                 tbb::filter_mode::parallel,
                 [&](Job* job) {
-                  if (!job->active() || !job->result) return job;
+                  if (!job->active() || !(job->result || job->map)) return job;
+                  if (stop_requested(config)) {
+                    discard(*job);
+                    return job;
+                  }
                   const fs::path final_dir(job->record.output);
                   std::string tmp_name(1, '.');  // DIR/.<stem>.tmp
                   tmp_name.append(final_dir.filename().string()).append(".tmp");
@@ -184,9 +234,10 @@ std::vector<ScanRecord> run_batch(const std::vector<BatchInput>& inputs,
                     const auto t0 = Clock::now();
                     std::error_code ec;
                     fs::remove_all(tmp, ec);  // a leftover of an interrupted run
-                    const SegmentScanResult& r = *job->result;
-                    write_segment_outputs(tmp.string(), *job->scan, r.mesh, r.normals, r.seg,
-                                          r.graph);
+                    if (job->map)
+                      write_dual_map(tmp.string(), *job->map);
+                    else
+                      write_segment_scan(tmp.string(), *job->scan, *job->result);
                     publish(tmp, final_dir);
                     job->record.stage_ms.emplace_back("write", ms_since(t0));
                   });
@@ -196,6 +247,7 @@ std::vector<ScanRecord> run_batch(const std::vector<BatchInput>& inputs,
                   }
                   job->scan.reset();  // free the big buffers before the serial stage
                   job->result.reset();
+                  job->map.reset();
                   return job;
                 }) &
             // 5. Record, report failures, advance the progress (serial: one writer).
@@ -208,9 +260,22 @@ std::vector<ScanRecord> run_batch(const std::vector<BatchInput>& inputs,
             }));
   });
   if (progress) progress->finish();
+  for (size_t i = next; i < inputs.size(); ++i) {  // never started (only after a stop)
+    records[i].input = inputs[i].path;
+    records[i].output = (out / inputs[i].stem).string();
+    records[i].status = ScanStatus::interrupted;
+    records[i].error = inputs[i].path + ": not started, the batch was interrupted";
+  }
+  const bool interrupted = count_records(records, 0.0).interrupted > 0;
   const double wall_s = std::chrono::duration<double>(Clock::now() - t_batch).count();
-  write_batch_json(report_path(config), method.name, config.jobs, config.shard.index,
-                   config.shard.count, records, wall_s);
+  ReportHeader header;
+  header.method = method.name;
+  header.mode = config.map ? "map" : "segment";
+  header.jobs = config.jobs;
+  header.shard_index = config.shard.index;
+  header.shard_count = config.shard.count;
+  if (interrupted) header.interrupted_by = config.stop_reason();
+  write_batch_json(report_path(config), header, records, wall_s);
   return records;
 }
 

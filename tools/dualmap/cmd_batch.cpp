@@ -1,4 +1,4 @@
-// dualmap batch: segment many scans at full machine throughput (docs/batch.md).
+// dualmap batch: segment (or map) many scans at full machine throughput (docs/batch.md).
 #include <unistd.h>
 
 #include <cstdio>
@@ -8,10 +8,15 @@
 #include <vector>
 
 #include "host/batch/batch_inputs.hpp"
+#include "host/batch/interrupt.hpp"
 #include "host/batch/run_batch.hpp"
 #include "host/core/error.hpp"
+#include "host/pipeline/map_scan.hpp"
+#include "host/pipeline/segment_scan.hpp"
 #include "host/seg/methods.hpp"
+#include "kernels/octree_keys.hpp"
 #include "tools/dualmap/commands.hpp"
+#include "tools/dualmap/pipeline_options.hpp"
 
 namespace dualmap::cli {
 
@@ -22,14 +27,19 @@ struct BatchArgs {
   std::string list, method = "cupec", out, shard = "0/1";
   bool map = false, resume = false;
   std::optional<int> jobs;  // unset = one per CPU thread
+  SegmentOptions options;
+  DualMapOptions map_options;
   Exec exec;
 };
 
-void run_batch_command(const BatchArgs& a) {
+void run_batch_command(const BatchArgs& a, const CLI::App& sub) {
   // Everything is validated before any scan is touched.
-  if (a.map)
-    throw Error("--map", "not available yet: batch does not build per-scan dual maps "
-                         "(host/dualmap) yet; it segments only for now");
+  const SegmentMethod& method = a.map ? find_map_method(a.method) : find_segment_method(a.method);
+  check_segment_options(method, a.options);
+  if (!a.map)
+    for (const char* o : {"--resolution", "--depth", "--free-space", "--max-range"})
+      if (sub.count(o) > 0) throw Error(o, "only applies with --map");
+  if (a.map) make_key_params(a.map_options.grid);  // Error("octree", ...) for a bad grid
   const batch::Shard shard = batch::parse_shard(a.shard);
   if (a.jobs && *a.jobs < 1)
     throw Error("-j", "needs at least 1 scan in flight (got " + std::to_string(*a.jobs) + ")");
@@ -40,40 +50,48 @@ void run_batch_command(const BatchArgs& a) {
   }
   const std::vector<batch::BatchInput> all = batch::prepare_inputs(paths);
   const std::vector<batch::BatchInput> mine = batch::select_shard(all, shard);
-  const SegmentMethod& method = find_segment_method(a.method);
 
+  batch::InterruptHandler interrupt;  // SIGINT / SIGTERM: stop cleanly (docs/batch.md)
   batch::BatchConfig config;
   config.out_dir = a.out;
   config.exec = a.exec;
   config.jobs = a.jobs ? *a.jobs : thread_count(Exec{Backend::Tbb, a.exec.threads});
   config.resume = a.resume;
   config.shard = shard;
+  config.options = a.options;
+  config.map = a.map;
+  config.map_options = a.map_options;
+  config.stop = &interrupt.flag();
   config.progress = stdout;
   config.progress_tty = ::isatty(::fileno(stdout)) != 0;
 
-  std::printf("batch: %zu scans%s, method %s, -j %d, back-end %s, %d threads -> %s\n", mine.size(),
+  std::printf("batch: %zu scans%s, %s, method %s, -j %d, back-end %s, %d threads -> %s\n",
+              mine.size(),
               shard.count > 1 ? (" (shard " + a.shard + " of " + std::to_string(all.size()) +
                                  " inputs)").c_str()
                               : "",
-              method.name.c_str(), config.jobs, backend_name(a.exec.backend),
-              thread_count(Exec{Backend::Tbb, a.exec.threads}), a.out.c_str());
+              a.map ? "dual maps" : "segments", method.name.c_str(), config.jobs,
+              backend_name(a.exec.backend), thread_count(Exec{Backend::Tbb, a.exec.threads}),
+              a.out.c_str());
   std::fflush(stdout);
+  config.stop_reason = [&interrupt] { return batch::signal_name(interrupt.signal_number()); };
   const std::vector<batch::ScanRecord> records = batch::run_batch(mine, method, config);
 
   const batch::BatchTotals t = batch::count_records(records, 0.0);
-  std::printf("batch: done: %zu ok, %zu failed, %zu skipped (of %zu); report %s\n", t.ok, t.failed,
-              t.skipped, records.size(), batch::report_path(config).c_str());
+  std::printf("batch: done: %zu ok, %zu failed, %zu skipped", t.ok, t.failed, t.skipped);
+  if (t.interrupted) std::printf(", %zu interrupted", t.interrupted);
+  std::printf(" (of %zu); report %s\n", records.size(), batch::report_path(config).c_str());
   for (const auto& r : records)
     if (r.status == batch::ScanStatus::failed) std::printf("  failed: %s\n", r.error.c_str());
+  std::fflush(stdout);
+  if (t.interrupted > 0)
+    throw Error("batch", std::string("interrupted by ") +
+                             batch::signal_name(interrupt.signal_number()) + ": " +
+                             std::to_string(t.ok) + " of " + std::to_string(records.size()) +
+                             " scans written, the rest not (rerun with --resume to finish)");
   if (t.failed > 0)
     throw Error("batch", std::to_string(t.failed) + " of " + std::to_string(records.size()) +
                              " scans failed (see " + batch::report_path(config) + ")");
-}
-
-std::string method_list() {
-  std::string s;
-  for (const SegmentMethod& m : segment_methods()) s += "\n    " + m.name + ": " + m.description;
-  return s.empty() ? "\n    (none registered in this build)" : s;
 }
 
 }  // namespace
@@ -82,14 +100,18 @@ void add_batch_command(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "batch",
       "Segment many scans (PCD, 3DTK) with scan-level parallelism; each scan's outputs go to\n"
-      "DIR/<input file name without extension>/ (the files `dualmap segment` writes), plus\n"
-      "DIR/batch.json (see docs/batch.md)");
+      "DIR/<input file name without extension>/ (the files `dualmap segment` writes, or with\n"
+      "--map those `dualmap map` writes), plus DIR/batch.json (see docs/batch.md)");
   auto a = std::make_shared<BatchArgs>();
   sub->add_option("inputs", a->inputs, "Scan files: .pcd or 3DTK .3d (with its .pose)");
   sub->add_option("--list", a->list, "File listing input scans, one path per line ('#' = comment)");
-  sub->add_option("--method", a->method, "Segmentation method:" + method_list())
+  sub->add_option("--method", a->method,
+                  "Segmentation method (with --map also 'truth': the scan's own labels):" +
+                      method_list())
       ->capture_default_str();
-  sub->add_flag("--map", a->map, "Also write the dual map per scan (pending: not available yet)");
+  add_segment_method_options(sub, a->options);
+  sub->add_flag("--map", a->map, "Write each scan's dual map (the files `dualmap map` writes)");
+  add_map_grid_options(sub, a->map_options);
   sub->add_option("--out", a->out, "Output folder DIR (created if missing)")->required();
   sub->add_option("-j,--jobs", a->jobs, "Scans in flight at once (default: one per thread)");
   sub->add_flag("--resume", a->resume, "Skip scans whose DIR/<stem>/ outputs are complete");
@@ -97,7 +119,7 @@ void add_batch_command(CLI::App& app) {
                   "I/N: process only every N-th input (sorted order) starting at 0-based I")
       ->capture_default_str();
   add_exec_options(sub, a->exec);
-  sub->callback([a] { run_batch_command(*a); });
+  sub->callback([a, sub] { run_batch_command(*a, *sub); });
 }
 
 }  // namespace dualmap::cli

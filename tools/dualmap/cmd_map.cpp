@@ -6,15 +6,14 @@
 
 #include "host/core/error.hpp"
 #include "host/dualmap/dual_map_io.hpp"
-#include "host/dualmap/truth_segmentation.hpp"
 #include "host/io/scan_io.hpp"
+#include "host/pipeline/map_scan.hpp"
 #include "host/seg/methods.hpp"
 #include "host/sim/ray_scene.hpp"
 #include "host/sim/scanner.hpp"
 #include "host/sim/scene_json.hpp"
-#include "kernels/mesh.hpp"
-#include "kernels/normals.hpp"
 #include "tools/dualmap/commands.hpp"
+#include "tools/dualmap/pipeline_options.hpp"
 
 namespace dualmap::cli {
 
@@ -24,10 +23,7 @@ struct MapOptions {
   std::vector<std::string> inputs;
   std::string scene;
   std::string method = "przybylski";
-  double resolution = 0.05;
-  int depth = 16;
-  bool free_space = false;
-  double max_range = -1.0;
+  DualMapOptions map;  // --resolution, --depth, --free-space, --max-range
   std::string poses;
   std::string out;
   uint64_t seed = 1;
@@ -64,19 +60,15 @@ std::vector<Pose> read_pose_list(const std::string& path) {
 }
 
 Segmentation segment(const MapOptions& o, const Scan& scan) {
-  if (o.method == "truth") return segmentation_from_labels(scan);
-  const SegmentMethod& m = find_segment_method(o.method);
-  const Mesh mesh = build_mesh(o.exec, scan);
-  const Normals normals = estimate_normals(o.exec, scan, mesh);
   SegmentOptions so;
   so.seed = o.seed;
-  return m.run(o.exec, scan, mesh, normals, so);
+  return segment_for_map(o.exec, scan, o.method, so);
 }
 
 void run(const MapOptions& o) {
   if (o.inputs.empty() == o.scene.empty())
     throw Error("map", "give either input scans or --scene NAME (not both)");
-  if (o.method != "truth") find_segment_method(o.method);  // fail before reading anything
+  check_map_method(o.method);  // fail before reading anything
   std::vector<Scan> scans;
   if (!o.scene.empty()) {
     const sim::SceneDesc desc = sim::load_scene(o.scene, o.seed, 0);
@@ -94,11 +86,7 @@ void run(const MapOptions& o) {
                                std::to_string(scans.size()) + " scans");
     for (size_t i = 0; i < scans.size(); ++i) scans[i].viewpoint = poses[i];
   }
-  DualMapOptions dm;
-  dm.grid = OctreeGrid{o.resolution, o.depth};
-  dm.free_space = o.free_space;
-  dm.max_range = o.max_range;
-  DualMap map(dm);
+  DualMap map(o.map);
   for (const Scan& scan : scans) {
     const Segmentation seg = segment(o, scan);
     const ScanInsertReport r = map.add_scan(o.exec, scan, seg);
@@ -125,12 +113,7 @@ void add_map_command(CLI::App& app) {
   sub->add_option("--method", o->method,
                   "Segmentation method (a registered one, or 'truth': the scan's own labels)")
       ->default_val("przybylski");
-  sub->add_option("--resolution", o->resolution, "Octree cell size, metres")->default_val(0.05);
-  sub->add_option("--depth", o->depth, "Octree depth L (cube of 2^L cells per axis, 1..16)")
-      ->default_val(16);
-  sub->add_flag("--free-space", o->free_space, "Carve free space along every beam (OctoMap's rule)");
-  sub->add_option("--max-range", o->max_range,
-                  "Metres; longer and no-return beams carve up to it (default: no limit)");
+  add_map_grid_options(sub, o->map);
   sub->add_option("--poses", o->poses, "Pose list: one line 'x y z qx qy qz qw' per scan");
   sub->add_option("--seed", o->seed, "Seed of the simulated scan and of random choices")->default_val(1);
   sub->add_option("--out", o->out, "Output folder")->required();
