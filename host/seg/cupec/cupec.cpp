@@ -40,8 +40,13 @@ Segmentation segment_cupec(const Exec& exec, const Scan& scan, const Mesh& mesh,
     // The default: sigma_p from the scan's own noise (CupecParams::sigma_p).
     p.sigma_p = std::clamp(p.noise_factor * estimate_noise(exec, scan, mesh, normals),
                            p.sigma_p_min, std::max(p.sigma_p_min, p.sigma_p_max));
+    out.stage_ms.emplace_back("cupec noise", ms_since(t0));
+    t0 = clock::now();
   }
-  cupec::State s;
+  // The State (~90 bytes per vertex of scratch) is kept per thread from call to call: on this
+  // machine fresh pages cost ~25 ms for a 181 x 361 scan, more than Algorithms 1-3 take.
+  static thread_local cupec::State cached;
+  cupec::State& s = cached;
   cupec::init_state(s, exec, scan, mesh, normals, p);
   out.stage_ms.emplace_back("cupec setup", ms_since(t0));
 
@@ -49,8 +54,8 @@ Segmentation segment_cupec(const Exec& exec, const Scan& scan, const Mesh& mesh,
   // random permutation of the usable vertices, skipping those already assigned — each pick is
   // uniform among the points still in A.
   t0 = clock::now();
-  std::vector<int32_t> order;
-  order.reserve(s.n);
+  std::vector<int32_t>& order = s.order;
+  order.clear();
   for (size_t v = 0; v < s.n; ++v)
     if (s.usable[v]) order.push_back(static_cast<int32_t>(v));
   SplitMix64 rng{params.seed};
@@ -80,7 +85,10 @@ Segmentation segment_cupec(const Exec& exec, const Scan& scan, const Mesh& mesh,
   // between segments after their planes were fitted).
   t0 = clock::now();
   const size_t ids = s.planes.size();
-  std::vector<int32_t> count(ids + 1, 0), dense(ids, 0);
+  std::vector<int32_t>& count = s.count;
+  std::vector<int32_t>& dense = s.dense;
+  count.assign(ids + 1, 0);
+  dense.assign(ids, 0);
   for (size_t v = 0; v < s.n; ++v) ++count[s.seg[v]];
   int32_t k = 0;
   for (size_t id = 1; id < ids; ++id)
@@ -94,7 +102,8 @@ Segmentation segment_cupec(const Exec& exec, const Scan& scan, const Mesh& mesh,
     if (d > 0) ++offset[d + 1];
   }
   for (int32_t i = 1; i <= k; ++i) offset[i + 1] += offset[i];
-  std::vector<int32_t> sorted(static_cast<size_t>(offset[k + 1]));
+  std::vector<int32_t>& sorted = s.sorted;
+  sorted.resize(static_cast<size_t>(offset[k + 1]));
   std::vector<int32_t> fill(offset.begin(), offset.end());
   for (size_t v = 0; v < s.n; ++v)
     if (out.label[v] > 0) sorted[fill[out.label[v]]++] = static_cast<int32_t>(v);

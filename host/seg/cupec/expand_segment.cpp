@@ -8,28 +8,34 @@ namespace dualmap::cupec {
 ExpandStats expand_segment(State& s, int32_t f, std::vector<int32_t>& members) {
   ExpandStats st;
   const Plane pf = s.planes[f];
-  // F's frontier: members with a neighbour outside F. Vertices F takes are appended; entries
-  // that stop being on the frontier are merely skipped by the scans below.
-  std::vector<int32_t>& frontier = s.frontier;
-  frontier.clear();
-  for (int32_t v : members) {
-    bool outer = false;
-    s.for_each_neighbour(v, [&](int u, int) { outer |= s.seg[u] != f; });
-    if (outer) frontier.push_back(v);
-  }
   // Line 2: Q <- the segments adjacent to F. queued_seg keeps each segment from entering Q
   // twice, which also bounds the loop.
   std::vector<int32_t>& q_seg = s.seg_queue;
   q_seg.clear();
   s.queued_seg.clear();
   s.queued_seg.insert(f);
+  // For each neighbour segment, the F vertices next to it, in frontier order (a linked list
+  // per segment in s.link_*): line 5 starts G from these instead of scanning all of F's
+  // frontier once per neighbour (hundreds of neighbours around a table top).
+  s.link_head.clear();
+  s.link_tail.clear();
+  s.link_v.clear();
+  s.link_next.clear();
   auto enqueue_neighbours = [&](int v) {
     s.for_each_neighbour(v, [&](int u, int) {
       const int32_t sg = s.seg[u];
-      if (sg > 0 && s.queued_seg.add(sg)) q_seg.push_back(sg);
+      if (sg <= 0 || sg == f) return;
+      if (s.queued_seg.add(sg)) q_seg.push_back(sg);
+      const int32_t at = static_cast<int32_t>(s.link_v.size());
+      s.link_v.push_back(v);
+      s.link_next.push_back(-1);
+      const int32_t tail = s.link_tail.get(sg, -1);
+      if (tail < 0) s.link_head.set(sg, at);
+      else s.link_next[tail] = at;
+      s.link_tail.set(sg, at);
     });
   };
-  for (int32_t v : frontier) enqueue_neighbours(v);
+  for (int32_t v : members) enqueue_neighbours(v);  // only F's frontier adds entries
 
   std::vector<int32_t>& g = s.list_b;
   std::vector<int32_t>& comp_verts = s.list_c;
@@ -42,11 +48,14 @@ ExpandStats expand_segment(State& s, int32_t f, std::vector<int32_t>& members) {
     // including the condition (3) ... results in noisy segment boundaries"; we follow the text.
     g.clear();
     s.in_g.clear();
-    for (int32_t v : frontier)
+    for (int32_t at = s.link_head.get(fp, -1); at >= 0; at = s.link_next[at]) {
+      const int32_t v = s.link_v[at];
+      if (at > 0 && s.link_v[at - 1] == v && s.link_next[at - 1] == at) continue;  // same v again
       s.for_each_neighbour(v, [&](int u, int) {
         if (s.seg[u] == fp && !s.in_g.contains(u) && s.criterion2(pf, u))
           s.in_g.insert(u), g.push_back(u);
       });
+    }
     for (size_t h = 0; h < g.size(); ++h)
       s.for_each_neighbour(g[h], [&](int u, int) {
         if (s.seg[u] == fp && !s.in_g.contains(u) && s.criterion2(pf, u))
@@ -123,7 +132,6 @@ ExpandStats expand_segment(State& s, int32_t f, std::vector<int32_t>& members) {
     st.taken += static_cast<int>(moved.size());
     for (int32_t v : moved) {
       members.push_back(v);
-      frontier.push_back(v);
       enqueue_neighbours(v);
     }
   }

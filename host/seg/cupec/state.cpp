@@ -88,6 +88,8 @@ void init_state(State& s, const Exec& exec, const Scan& scan, const Mesh& mesh,
   s.visited.resize(s.n);
   s.in_g.resize(s.n);
   s.queued_seg.resize(s.n + 1);  // segment ids are at most n
+  s.link_head.resize(s.n + 1);
+  s.link_tail.resize(s.n + 1);
   s.comp.resize(s.n);
   s.dist.resize(s.n);
   s.parent.resize(s.n);

@@ -17,7 +17,13 @@ namespace dualmap::cupec {
 /// the current epoch.
 class StampSet {
  public:
-  void resize(size_t n) { stamp_.assign(n, 0); epoch_ = 1; }
+  /// Makes the set hold indices [0, n), empty. Keeps the memory when n is unchanged (the
+  /// segmentation reuses its State from call to call: fresh pages cost more than the work).
+  void resize(size_t n) {
+    if (stamp_.size() == n) return clear();
+    stamp_.assign(n, 0);
+    epoch_ = 1;
+  }
   void clear() {
     if (++epoch_ == 0) {  // wrapped: really clear once every 2^32 uses
       std::fill(stamp_.begin(), stamp_.end(), 0u);
@@ -43,7 +49,7 @@ class StampSet {
 template <class T>
 class StampMap {
  public:
-  void resize(size_t n) { keys_.resize(n); value_.assign(n, T{}); }
+  void resize(size_t n) { keys_.resize(n); value_.resize(n); }  // values: read only when set
   void clear() { keys_.clear(); }
   bool has(size_t i) const { return keys_.contains(i); }
   T get(size_t i, T fallback) const { return keys_.contains(i) ? value_[i] : fallback; }
@@ -74,6 +80,7 @@ struct State {
 
   // Scratch, reused by every call of every stage.
   std::vector<int32_t> queue, list_a, list_b, list_c, list_d, list_e;
+  std::vector<int32_t> order, count, dense, sorted;  ///< segment_cupec's seed order and labels
   std::vector<int32_t> uf, uf_count;              ///< union-find scratch (Connect)
   struct Link { int32_t length, a, b; };           ///< a candidate MST edge (Connect)
   std::vector<Link> links;
@@ -81,6 +88,8 @@ struct State {
       frontier, comp_one;
   StampSet visited, in_g, queued_seg;
   StampMap<int32_t> comp, dist, parent, tri_dist, tri_parent;
+  StampMap<int32_t> link_head, link_tail;  ///< ExpandSegment: per segment id, its F-vertex list
+  std::vector<int32_t> link_v, link_next;  ///< the lists' entries: vertex, next entry (-1 ends)
   std::vector<uint8_t> cut_mask;  ///< per vertex: bit k = edge (v, v + delta[k]) is cut, k < 3
   std::vector<uint8_t> he_seen;   ///< per vertex: bit k = boundary half-edge (v, k) traced
   std::vector<int8_t> flow;       ///< min_cut: flow on directed edge (v, k) at 6 v + k, else 0
