@@ -4,7 +4,10 @@
 // Run: build/bench/bench_przybylski --benchmark_repetitions=5 --benchmark_report_aggregates_only
 #include <benchmark/benchmark.h>
 
+#include <chrono>
+#include <map>
 #include <memory>
+#include <string>
 #include <stdexcept>
 
 #include "host/seg/przybylski/przybylski.hpp"
@@ -44,15 +47,31 @@ void BM_Stages1to7(benchmark::State& state) {
   const SimplifyMode mode = static_cast<SimplifyMode>(state.range(1));
   size_t triangles = 0;
   int segments = 0;
+  // Per-stage time (ms per iteration, wall): the stage_ms of stages 1-5, refine, simplify.
+  std::map<std::string, double> stage_total;
+  using clock = std::chrono::steady_clock;
+  auto ms = [](clock::time_point a, clock::time_point b) {
+    return std::chrono::duration<double, std::milli>(b - a).count();
+  };
   for (auto _ : state) {
+    const auto t0 = clock::now();
     const Segmentation seg = segment_przybylski(exec, scan, mesh, normals);
+    const auto t1 = clock::now();
     const std::vector<float> xyz = refine_segments(exec, scan, mesh, seg);
-    const PlanarMesh pm = simplify_planes(mesh, seg, xyz, mode);
+    const auto t2 = clock::now();
+    const PlanarMesh pm = simplify_planes(mesh, seg, xyz, mode, {}, exec);
+    const auto t3 = clock::now();
     triangles = pm.triangle_count();
     segments = seg.segment_count();
     benchmark::DoNotOptimize(pm.tri.data());
+    for (const auto& [name, t] : seg.stage_ms) stage_total["ms_" + name] += t;
+    stage_total["ms_1-5"] += ms(t0, t1);
+    stage_total["ms_6_refine"] += ms(t1, t2);
+    stage_total["ms_7_simplify"] += ms(t2, t3);
   }
   if (segments < 10 || triangles == 0) state.SkipWithError("implausible result");
+  for (const auto& [name, t] : stage_total)
+    state.counters[name] = benchmark::Counter(t, benchmark::Counter::kAvgIterations);
   state.counters["segments"] = segments;
   state.counters["triangles"] = static_cast<double>(triangles);
   state.SetLabel(std::string(backend_name(exec.backend)) + " " + simplify_mode_name(mode));
@@ -69,7 +88,7 @@ void BM_ScanToPlanarMesh(benchmark::State& state) {
     const Normals normals = estimate_normals(exec, scan, mesh);
     const Segmentation seg = segment_przybylski(exec, scan, mesh, normals);
     const std::vector<float> xyz = refine_segments(exec, scan, mesh, seg);
-    triangles = simplify_planes(mesh, seg, xyz, mode).triangle_count();
+    triangles = simplify_planes(mesh, seg, xyz, mode, {}, exec).triangle_count();
   }
   if (triangles == 0) state.SkipWithError("no triangles");
   state.SetLabel(std::string(backend_name(exec.backend)) + " " + simplify_mode_name(mode));
@@ -90,8 +109,8 @@ void BM_Stage(benchmark::State& state) {
       case 1: benchmark::DoNotOptimize(estimate_normals(exec, scan, mesh).n.data()); break;
       case 2: benchmark::DoNotOptimize(segment_przybylski(exec, scan, mesh, normals).label.data()); break;
       case 3: benchmark::DoNotOptimize(refine_segments(exec, scan, mesh, seg).data()); break;
-      case 4: benchmark::DoNotOptimize(simplify_planes(mesh, seg, xyz, SimplifyMode::Squares).tri.data()); break;
-      case 5: benchmark::DoNotOptimize(simplify_planes(mesh, seg, xyz, SimplifyMode::Polygon).tri.data()); break;
+      case 4: benchmark::DoNotOptimize(simplify_planes(mesh, seg, xyz, SimplifyMode::Squares, {}, exec).tri.data()); break;
+      case 5: benchmark::DoNotOptimize(simplify_planes(mesh, seg, xyz, SimplifyMode::Polygon, {}, exec).tri.data()); break;
     }
   }
   static const char* names[] = {"mesh", "normals", "stages 1-5", "stage 6 refine",

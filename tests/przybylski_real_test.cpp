@@ -3,6 +3,7 @@
 // written as PLY reads back unchanged.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
 
 #include "host/io/ply.hpp"
@@ -34,15 +35,15 @@ TEST_P(PrzybylskiReal, RunsThroughAllStagesAndWritesAValidPly) {
   EXPECT_GE(seg.segment_count(), 3);
   const std::vector<float> xyz = refine_segments(exec, scan, mesh, seg);
   const size_t before = planar_triangle_count(mesh, seg.label);
-  // The 513 x 633 scan runs the paper's squares mode only (its polygon mode takes ~20 s here:
-  // ear clipping of long jagged boundary loops is quadratic; see docs/przybylski.md).
-  const bool big = scan.size() > 200000;
   for (SimplifyMode mode : {SimplifyMode::Squares, SimplifyMode::Polygon}) {
-    if (big && mode == SimplifyMode::Polygon) continue;
-    const PlanarMesh pm = simplify_planes(mesh, seg, xyz, mode);
+    const auto t0 = std::chrono::steady_clock::now();
+    const PlanarMesh pm = simplify_planes(mesh, seg, xyz, mode, {}, exec);
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     const SurfaceDistance d = distance_to_planar_mesh(mesh, seg, xyz, pm, 0.05);
     std::cout << "  " << simplify_mode_name(mode) << ": " << before << " -> "
-              << pm.triangle_count() << " triangles, Hausdorff max " << d.max << " m\n";
+              << pm.triangle_count() << " triangles, Hausdorff max " << d.max << " m, " << ms
+              << " ms (not a bar: printed for docs/przybylski.md)\n";
     EXPECT_LT(pm.triangle_count(), before);
     EXPECT_LE(d.max, 0.05);
     const std::string out = (std::filesystem::temp_directory_path() /

@@ -337,7 +337,7 @@ TEST(Przybylski, BoxRoomGivesOneSegmentPerFace) {
     EXPECT_GE(overlap[best], 0.95 * seg_size) << "face " << face;
   }
   EXPECT_EQ(seg.segment_count(), 5);
-  EXPECT_EQ(seg.stage_ms.size(), 5u);
+  EXPECT_EQ(seg.stage_ms.size(), 6u);  // edge tests + the five stages
 }
 
 TEST(Przybylski, BoxRoomWithTheKernelsMeshAndNormalsOnEveryBackEnd) {

@@ -94,14 +94,19 @@ SurfaceDistance distance_to_planar_mesh(const Mesh& mesh, const Segmentation& se
       return point_triangle_distance(p, vtx(pm.tri[3 * t]), vtx(pm.tri[3 * t + 1]),
                                      vtx(pm.tri[3 * t + 2]));
     };
-    const int ru = static_cast<int>(std::ceil(limit / cu)), rw = static_cast<int>(std::ceil(limit / cw));
     for (uint32_t i : points_of[k]) {
       const V3 p(points[3 * i], points[3 * i + 1], points[3 * i + 2]);
+      const double pu = p.dot(u), pw = p.dot(w);
+      // The point's own bin first; then only the bins within the distance found so far (at
+      // most `limit`) of the point: every triangle nearer than that is in one of them.
       double best = INFINITY;
-      const int bu = bin_u(p.dot(u)), bw = bin_w(p.dot(w));
-      for (int a = std::max(0, bu - ru); a <= std::min(side - 1, bu + ru); ++a)
-        for (int b = std::max(0, bw - rw); b <= std::min(side - 1, bw + rw); ++b)
-          for (uint32_t t : bins[a * side + b]) best = std::min(best, tri_dist(t, p));
+      const int bu = bin_u(pu), bw = bin_w(pw);
+      for (uint32_t t : bins[bu * side + bw]) best = std::min(best, tri_dist(t, p));
+      const double reach = std::min(best, limit);
+      for (int a = bin_u(pu - reach); a <= bin_u(pu + reach); ++a)
+        for (int b = bin_w(pw - reach); b <= bin_w(pw + reach); ++b)
+          if (a != bu || b != bw)
+            for (uint32_t t : bins[a * side + b]) best = std::min(best, tri_dist(t, p));
       if (!(best <= limit))  // not found near: the exact minimum over the whole segment
         for (uint32_t t : tl) best = std::min(best, tri_dist(t, p));
       out.max = std::max(out.max, best);

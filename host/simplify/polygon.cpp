@@ -1,9 +1,13 @@
 // Stage 7, mode "polygon": each segment's boundary loops, simplified within sigma_p in the
 // plane and ear-clipped, so a wall of any size becomes a handful of triangles.
+#include <tbb/enumerable_thread_specific.h>
+
 #include <Eigen/Geometry>
+#include <array>
 #include <algorithm>
 #include <cmath>
 
+#include "host/seg/przybylski/tasks.hpp"
 #include "host/simplify/mesh_builder.hpp"
 #include "host/simplify/polygon2d.hpp"
 #include "host/simplify/simplify.hpp"
@@ -118,82 +122,115 @@ bool contains(const IndexLoop& loop, int cols, double x, double y) {
   return in;
 }
 
+/// Grid-vertex triangles of one segment k from its boundary half-edges e[0..count).
+void segment_triangles(const Mesh& mesh, const Segmentation& seg, const std::vector<float>& xyz,
+                       const SimplifyParams& params, const HalfEdge* e, size_t count,
+                       std::vector<int32_t>& first_out, std::vector<size_t>& tris) {
+  const int32_t k = e[0].segment;
+  const std::vector<IndexLoop> loops = trace_loops(e, count, mesh.cols, first_out);
+  // Plane coordinates (u, v), oriented so that the largest outer loop runs counter-clockwise.
+  const Eigen::Vector3d n = seg.planes[k - 1].n;
+  Eigen::Vector3d u = n.unitOrthogonal();
+  auto to_loop = [&](const IndexLoop& il, const Eigen::Vector3d& uu) {
+    const Eigen::Vector3d vv = n.cross(uu);
+    Loop l;
+    l.reserve(il.v.size());
+    for (uint32_t g : il.v) {
+      const Eigen::Vector3d p(xyz[3 * g], xyz[3 * g + 1], xyz[3 * g + 2]);
+      l.push_back({Eigen::Vector2d(p.dot(uu), p.dot(vv)), g});
+    }
+    return l;
+  };
+  int largest = -1, outers = 0;
+  for (size_t i = 0; i < loops.size(); ++i)
+    if (loops[i].area2 > 0) {
+      ++outers;
+      if (largest < 0 || loops[i].area2 > loops[largest].area2) largest = static_cast<int>(i);
+    }
+  if (largest < 0) return;
+  if (signed_area2(to_loop(loops[largest], u)) < 0) u = -u;
+  // Each hole goes with the smallest outer loop around it (with one outer loop: that one;
+  // else the outer loops' bounding boxes filter before the even-odd test).
+  std::vector<std::vector<size_t>> holes_of(loops.size());
+  std::vector<std::array<double, 4>> box(loops.size());
+  for (size_t o = 0; o < loops.size(); ++o) {
+    box[o] = {INFINITY, INFINITY, -INFINITY, -INFINITY};
+    for (uint32_t g : loops[o].v) {
+      const double x = g % mesh.cols, y = g / mesh.cols;
+      box[o] = {std::min(box[o][0], x), std::min(box[o][1], y), std::max(box[o][2], x),
+                std::max(box[o][3], y)};
+    }
+  }
+  for (size_t h = 0; h < loops.size(); ++h) {
+    if (loops[h].area2 >= 0) continue;
+    const double hx = loops[h].inside_x, hy = loops[h].inside_y;
+    int best = -1;
+    if (outers == 1) {
+      best = largest;  // the segment's triangles lie inside its one outer loop, holes too
+    } else {
+      for (size_t o = 0; o < loops.size(); ++o)
+        if (loops[o].area2 > 0 && hx >= box[o][0] && hx <= box[o][2] && hy >= box[o][1] &&
+            hy <= box[o][3] && (best < 0 || loops[o].area2 < loops[best].area2) &&
+            contains(loops[o], mesh.cols, hx, hy))
+          best = static_cast<int>(o);
+    }
+    if (best >= 0) holes_of[best].push_back(h);
+  }
+  for (size_t o = 0; o < loops.size(); ++o) {
+    if (loops[o].area2 <= 0) continue;
+    const Loop outer_full = to_loop(loops[o], u);
+    std::vector<Loop> holes_full;
+    for (size_t h : holes_of[o]) holes_full.push_back(to_loop(loops[h], u));
+    // Simplify within sigma_p; halve the tolerance while simplified loops cross.
+    Loop outer;
+    std::vector<Loop> holes;
+    for (double tol = params.sigma_p;; tol *= 0.5) {
+      if (tol < 1e-4) tol = 0;
+      outer = simplify_loop(outer_full, tol);
+      if (outer.size() < 3) outer = outer_full;
+      holes.clear();
+      for (const Loop& h : holes_full) {
+        Loop s = simplify_loop(h, tol);
+        if (s.size() >= 3) holes.push_back(std::move(s));
+      }
+      std::vector<const Loop*> all{&outer};
+      for (const Loop& h : holes) all.push_back(&h);
+      if (tol == 0 || !loops_cross(all)) break;
+    }
+    for (Loop& h : holes)
+      if (signed_area2(h) > 0) std::reverse(h.begin(), h.end());
+    if (signed_area2(outer) < 0) std::reverse(outer.begin(), outer.end());
+    triangulate(outer, holes, tris);
+  }
+}
+
 }  // namespace
 
 PlanarMesh polygons(const Mesh& mesh, const Segmentation& seg, const std::vector<float>& xyz,
-                    const SimplifyParams& params) {
+                    const SimplifyParams& params, const Exec& exec) {
   MeshBuilder out(xyz, seg);
   if (mesh.rows < 2 || mesh.cols < 2) return out.take();
   std::vector<HalfEdge> edges = boundary_edges(mesh, seg.label);
   std::stable_sort(edges.begin(), edges.end(),
                    [](const HalfEdge& a, const HalfEdge& b) { return a.segment < b.segment; });
-  std::vector<int32_t> first_out(xyz.size() / 3, -1);
-  std::vector<size_t> tris;
-  for (size_t lo = 0; lo < edges.size();) {
-    size_t hi = lo;
-    while (hi < edges.size() && edges[hi].segment == edges[lo].segment) ++hi;
-    const int32_t k = edges[lo].segment;
-    const std::vector<IndexLoop> loops = trace_loops(&edges[lo], hi - lo, mesh.cols, first_out);
-    lo = hi;
-    // Plane coordinates (u, v), oriented so that the largest outer loop runs counter-clockwise.
-    const Eigen::Vector3d n = seg.planes[k - 1].n;
-    Eigen::Vector3d u = n.unitOrthogonal();
-    auto to_loop = [&](const IndexLoop& il, const Eigen::Vector3d& uu) {
-      const Eigen::Vector3d vv = n.cross(uu);
-      Loop l;
-      l.reserve(il.v.size());
-      for (uint32_t g : il.v) {
-        const Eigen::Vector3d p(xyz[3 * g], xyz[3 * g + 1], xyz[3 * g + 2]);
-        l.push_back({Eigen::Vector2d(p.dot(uu), p.dot(vv)), g});
-      }
-      return l;
-    };
-    int largest = -1;
-    for (size_t i = 0; i < loops.size(); ++i)
-      if (loops[i].area2 > 0 && (largest < 0 || loops[i].area2 > loops[largest].area2))
-        largest = static_cast<int>(i);
-    if (largest < 0) continue;
-    if (signed_area2(to_loop(loops[largest], u)) < 0) u = -u;
-    // Each hole goes with the smallest outer loop around it.
-    std::vector<std::vector<size_t>> holes_of(loops.size());
-    for (size_t h = 0; h < loops.size(); ++h) {
-      if (loops[h].area2 >= 0) continue;
-      int best = -1;
-      for (size_t o = 0; o < loops.size(); ++o)
-        if (loops[o].area2 > 0 && contains(loops[o], mesh.cols, loops[h].inside_x, loops[h].inside_y) &&
-            (best < 0 || loops[o].area2 < loops[best].area2))
-          best = static_cast<int>(o);
-      if (best >= 0) holes_of[best].push_back(h);
-    }
-    for (size_t o = 0; o < loops.size(); ++o) {
-      if (loops[o].area2 <= 0) continue;
-      const Loop outer_full = to_loop(loops[o], u);
-      std::vector<Loop> holes_full;
-      for (size_t h : holes_of[o]) holes_full.push_back(to_loop(loops[h], u));
-      // Simplify within sigma_p; halve the tolerance while simplified loops cross.
-      Loop outer;
-      std::vector<Loop> holes;
-      for (double tol = params.sigma_p;; tol *= 0.5) {
-        if (tol < 1e-4) tol = 0;
-        outer = simplify_loop(outer_full, tol);
-        if (outer.size() < 3) outer = outer_full;
-        holes.clear();
-        for (const Loop& h : holes_full) {
-          Loop s = simplify_loop(h, tol);
-          if (s.size() >= 3) holes.push_back(std::move(s));
-        }
-        std::vector<const Loop*> all{&outer};
-        for (const Loop& h : holes) all.push_back(&h);
-        if (tol == 0 || !loops_cross(all)) break;
-      }
-      for (Loop& h : holes)
-        if (signed_area2(h) > 0) std::reverse(h.begin(), h.end());
-      if (signed_area2(outer) < 0) std::reverse(outer.begin(), outer.end());
-      tris.clear();
-      triangulate(outer, holes, tris);
-      for (size_t t = 0; t + 2 < tris.size(); t += 3)
-        out.add_grid_triangle(tris[t], tris[t + 1], tris[t + 2], k);
-    }
+  std::vector<size_t> lo;  // start of each segment's run of edges
+  for (size_t i = 0; i < edges.size(); ++i)
+    if (i == 0 || edges[i].segment != edges[i - 1].segment) lo.push_back(i);
+  lo.push_back(edges.size());
+  const size_t runs = lo.size() - 1;
+  // One task per segment; the triangles are then added in segment order (deterministic).
+  std::vector<std::vector<size_t>> tris(runs);
+  const size_t n = xyz.size() / 3;
+  tbb::enumerable_thread_specific<std::vector<int32_t>> first_out(
+      [n] { return std::vector<int32_t>(n, -1); });
+  przybylski::parallel_for_tasks(exec, runs, [&](size_t r) {
+    segment_triangles(mesh, seg, xyz, params, &edges[lo[r]], lo[r + 1] - lo[r],
+                      first_out.local(), tris[r]);
+  });
+  for (size_t r = 0; r < runs; ++r) {
+    const int32_t k = edges[lo[r]].segment;
+    for (size_t t = 0; t + 2 < tris[r].size(); t += 3)
+      out.add_grid_triangle(tris[r][t], tris[r][t + 1], tris[r][t + 2], k);
   }
   return out.take();
 }

@@ -56,7 +56,7 @@ PlanarMesh plain(const Mesh& mesh, const Segmentation& seg, const std::vector<fl
 
 PlanarMesh simplify_planes(const Mesh& mesh, const Segmentation& seg,
                            const std::vector<float>& xyz, SimplifyMode mode,
-                           const SimplifyParams& params) {
+                           const SimplifyParams& params, const Exec& exec) {
   const size_t n = static_cast<size_t>(mesh.rows) * static_cast<size_t>(mesh.cols);
   if (seg.label.size() != n || mesh.tri.size() != n || xyz.size() != 3 * n)
     throw Error("simplify", "segmentation, mesh and vertex positions sizes disagree");
@@ -67,7 +67,7 @@ PlanarMesh simplify_planes(const Mesh& mesh, const Segmentation& seg,
   switch (mode) {
     case SimplifyMode::None: return simplify_detail::plain(mesh, seg, xyz);
     case SimplifyMode::Squares: return simplify_detail::squares(mesh, seg, xyz);
-    case SimplifyMode::Polygon: return simplify_detail::polygons(mesh, seg, xyz, params);
+    case SimplifyMode::Polygon: return simplify_detail::polygons(mesh, seg, xyz, params, exec);
   }
   return {};
 }

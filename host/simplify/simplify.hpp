@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "host/seg/segmentation.hpp"
+#include "kernels/backend.hpp"
 #include "kernels/mesh.hpp"
 
 namespace dualmap {
@@ -41,9 +42,12 @@ struct SimplifyParams {
 /// The planar mesh of `seg` over `mesh` in the given mode. `xyz` holds the vertex positions, 3
 /// per scan vertex (normally refine_segments()' output, so that every segment vertex lies on
 /// its plane). Throws Error("simplify", ...) when the sizes disagree or a label has no plane.
+/// The polygon mode simplifies the segments in parallel on exec's CPU back-end; the result does
+/// not depend on the back-end or thread count.
 PlanarMesh simplify_planes(const Mesh& mesh, const Segmentation& seg,
                            const std::vector<float>& xyz, SimplifyMode mode,
-                           const SimplifyParams& params = {});
+                           const SimplifyParams& params = {},
+                           const Exec& exec = Exec{Backend::Serial, 1});
 
 /// Number of mesh triangles whose three vertices lie in one segment (mode none's count).
 size_t planar_triangle_count(const Mesh& mesh, const std::vector<int32_t>& label);
@@ -74,7 +78,7 @@ inline bool triangle_in_segment(const Mesh& mesh, const std::vector<int32_t>& la
 }
 PlanarMesh squares(const Mesh& mesh, const Segmentation& seg, const std::vector<float>& xyz);
 PlanarMesh polygons(const Mesh& mesh, const Segmentation& seg, const std::vector<float>& xyz,
-                    const SimplifyParams& params);
+                    const SimplifyParams& params, const Exec& exec);
 PlanarMesh plain(const Mesh& mesh, const Segmentation& seg, const std::vector<float>& xyz);
 }  // namespace simplify_detail
 

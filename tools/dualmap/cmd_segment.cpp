@@ -92,7 +92,7 @@ void run_segment(const SegmentArgs& a) {
     refine_ms = ms_since(t0);
     t0 = Clock::now();
     const PlanarMesh planes =
-        simplify_planes(mesh, seg, refined, parse_simplify_mode(a.simplify));
+        simplify_planes(mesh, seg, refined, parse_simplify_mode(a.simplify), {}, a.exec);
     simplify_ms = ms_since(t0);
     planar_before = planar_triangle_count(mesh, seg.label);
     planar_after = planes.triangle_count();

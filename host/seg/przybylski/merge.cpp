@@ -36,7 +36,9 @@ std::vector<std::vector<int>> segment_adjacency(const Mesh& mesh,
     if (a <= 0 || a > count) continue;
     for_each_neighbour(mesh, i, [&](size_t j) {
       const int b = label[j];
-      if (b > 0 && b <= count && b != a) adj[a].push_back(b);
+      // Most boundary vertices repeat the last pair: skip it before the sort.
+      if (b > 0 && b <= count && b != a && (adj[a].empty() || adj[a].back() != b))
+        adj[a].push_back(b);
     });
   }
   for (auto& list : adj) {

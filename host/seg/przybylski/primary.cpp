@@ -2,7 +2,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "host/seg/przybylski/neighbours.hpp"
+#include "host/seg/przybylski/edges.hpp"
 #include "host/seg/przybylski/stages.hpp"
 
 namespace dualmap::przybylski {
@@ -41,11 +41,16 @@ std::vector<uint32_t> seed_order(const Scan& scan, const Normals& normals) {
 std::vector<int32_t> primary_segmentation(const Scan& scan, const Mesh& mesh,
                                           const Normals& normals, const PrzybylskiParams& params,
                                           int& count) {
+  const EdgeMasks masks = edge_masks(Exec{Backend::Serial, 1}, scan, mesh, normals, params);
+  return primary_segmentation(scan, mesh, normals, masks, params, count);
+}
+
+std::vector<int32_t> primary_segmentation(const Scan& scan, const Mesh& mesh,
+                                          const Normals& normals, const EdgeMasks& masks,
+                                          const PrzybylskiParams& params, int& count) {
   const size_t n = scan.size();
   std::vector<int32_t> label(n, 0);
   count = 0;
-  const Eigen::Vector3f origin = sensor_origin(scan);
-  const float* xyz = scan.xyz.data();
   const float* nrm = normals.n.data();
   std::vector<uint32_t> stack;
   stack.reserve(1024);
@@ -56,32 +61,17 @@ std::vector<int32_t> primary_segmentation(const Scan& scan, const Mesh& mesh,
     const float sx = nrm[3 * seed], sy = nrm[3 * seed + 1], sz = nrm[3 * seed + 2];
     stack.push_back(seed);
     // The paper's recursive growth, with an explicit stack: the popped point is the "current"
-    // point whose normal the four conditions compare against.
+    // point whose normal the four conditions compare against. Conditions 2-4 depend on the
+    // edge alone and were evaluated for every edge beforehand (masks.primary).
     while (!stack.empty()) {
       const size_t cur = stack.back();
       stack.pop_back();
-      const float px = xyz[3 * cur], py = xyz[3 * cur + 1], pz = xyz[3 * cur + 2];
-      const float nx = nrm[3 * cur], ny = nrm[3 * cur + 1], nz = nrm[3 * cur + 2];
-      const float range = std::sqrt((px - origin.x()) * (px - origin.x()) +
-                                    (py - origin.y()) * (py - origin.y()) +
-                                    (pz - origin.z()) * (pz - origin.z()));
-      const float max_step = params.max_step + params.max_step_rel * range;
-      for_each_neighbour(mesh, cur, [&](size_t nb) {
-        if (label[nb] != 0) return;                       // condition 1: not in a segment yet
-        if (!scan.valid(nb) || !has_normal(normals, nb)) return;
-        const float dx = xyz[3 * nb] - px, dy = xyz[3 * nb + 1] - py, dz = xyz[3 * nb + 2] - pz;
-        const float dist = std::sqrt(dx * dx + dy * dy + dz * dz);
-        if (!(dist < max_step)) return;                   // condition 2: Cartesian distance
-        const float dot_n = nx * nrm[3 * nb] + ny * nrm[3 * nb + 1] + nz * nrm[3 * nb + 2];
-        if (!(std::fabs(dot_n) > params.min_normal_dot)) return;  // condition 3: normals agree
+      for_each_masked(mesh, cur, masks.primary[cur], [&](size_t nb) {
+        if (label[nb] != 0) return;  // condition 1: not in a segment yet
         // Added to §3: nor may it drift far from the seed's normal (normals blurred across a
         // crease would otherwise lead the growth round the corner step by small step).
         const float dot_seed = sx * nrm[3 * nb] + sy * nrm[3 * nb + 1] + sz * nrm[3 * nb + 2];
         if (!(std::fabs(dot_seed) > params.min_seed_normal_dot)) return;
-        // Condition 4: the step stays near the tangent plane (a duplicate point has no step).
-        if (dist > 0.0f && !(std::fabs((nx * dx + ny * dy + nz * dz) / dist) <
-                             params.max_step_normal_dot))
-          return;
         label[nb] = id;
         stack.push_back(static_cast<uint32_t>(nb));
       });

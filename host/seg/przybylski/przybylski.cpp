@@ -5,13 +5,13 @@
 #include <string>
 
 #include "host/core/error.hpp"
+#include "host/seg/przybylski/edges.hpp"
 #include "host/seg/przybylski/stages.hpp"
 
 namespace dualmap {
 
 Segmentation segment_przybylski(const Exec& exec, const Scan& scan, const Mesh& mesh,
                                 const Normals& normals, const PrzybylskiParams& params) {
-  (void)exec;  // the stages are serial region growing; the kernels before them used exec
   const size_t n = scan.size();
   if (scan.xyz.size() != 3 * n)
     throw Error("przybylski", "scan has " + std::to_string(scan.xyz.size()) +
@@ -31,15 +31,19 @@ Segmentation segment_przybylski(const Exec& exec, const Scan& scan, const Mesh& 
     seg.stage_ms.emplace_back(name, std::chrono::duration<double, std::milli>(now - clock).count());
     clock = now;
   };
+  // The per-edge conditions of stages 1 and 4, data-parallel; the growths then read bits.
+  const przybylski::EdgeMasks masks = przybylski::edge_masks(exec, scan, mesh, normals, params);
+  lap("edge tests");
   int count = 0;
-  std::vector<int32_t> label = przybylski::primary_segmentation(scan, mesh, normals, params, count);
+  std::vector<int32_t> label =
+      przybylski::primary_segmentation(scan, mesh, normals, masks, params, count);
   lap("primary");
   const std::vector<przybylski::SegmentFit> fits =
       przybylski::fit_segments(scan, label, count, params);
   lap("fit");
   std::vector<Plane> planes = przybylski::accept_segments(label, fits, params);
   lap("accept");
-  przybylski::secondary_segmentation(scan, mesh, label, planes, params);
+  przybylski::secondary_segmentation(exec, scan, mesh, masks, label, planes, params);
   lap("secondary");
   przybylski::merge_segments(scan, mesh, label, planes, params);
   lap("merge");

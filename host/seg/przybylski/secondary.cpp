@@ -1,10 +1,13 @@
 // Stage 4 of Przybylski & Putz §3: secondary segmentation (growth of the accepted segments by
 // the point-plane distance) and resegmentation by segment index.
+#include <tbb/enumerable_thread_specific.h>
+
 #include <cmath>
 #include <limits>
 
-#include "host/seg/przybylski/neighbours.hpp"
+#include "host/seg/przybylski/edges.hpp"
 #include "host/seg/przybylski/stages.hpp"
+#include "host/seg/przybylski/tasks.hpp"
 
 namespace dualmap::przybylski {
 namespace {
@@ -27,67 +30,98 @@ SegmentPoints group_by_label(const std::vector<int32_t>& label, int count) {
   return g;
 }
 
-float step_limit(const Scan& scan, size_t i, const PrzybylskiParams& params) {
-  const Eigen::Vector3f d = scan.point(i) - sensor_origin(scan);
-  return params.max_step + params.max_step_rel * d.norm();
+/// |n . p_i - d| for plane (nx, ny, nz, d), floats.
+inline float plane_distance(const float* xyz, size_t i, const float* pl) {
+  return std::fabs(pl[0] * xyz[3 * i] + pl[1] * xyz[3 * i + 1] + pl[2] * xyz[3 * i + 2] - pl[3]);
 }
+
+struct Claim {
+  uint32_t point;
+  float dist;
+};
+
+/// Per-thread scratch of the growth: the id of the last segment that reached each point.
+struct GrowScratch {
+  std::vector<int32_t> visited;
+  std::vector<uint32_t> queue;
+};
 
 }  // namespace
 
 void secondary_segmentation(const Scan& scan, const Mesh& mesh, std::vector<int32_t>& label,
                             std::vector<Plane>& planes, const PrzybylskiParams& params) {
+  const Exec serial{Backend::Serial, 1};
+  Normals none;
+  none.n.assign(3 * scan.size(), std::numeric_limits<float>::quiet_NaN());
+  const EdgeMasks masks = edge_masks(serial, scan, mesh, none, params);
+  secondary_segmentation(serial, scan, mesh, masks, label, planes, params);
+}
+
+void secondary_segmentation(const Exec& exec, const Scan& scan, const Mesh& mesh,
+                            const EdgeMasks& masks, std::vector<int32_t>& label,
+                            std::vector<Plane>& planes, const PrzybylskiParams& params) {
   const int count = static_cast<int>(planes.size());
   const size_t n = label.size();
+  const float* xyz = scan.xyz.data();
   const SegmentPoints members = group_by_label(label, count);
-  // Owner of each point: the claiming segment with the closest plane (strictly closer replaces,
-  // so on an exact tie the lower index keeps it).
-  std::vector<int32_t> owner(n, 0);
-  std::vector<float> owner_dist(n, std::numeric_limits<float>::infinity());
-  std::vector<int32_t> visited(n, 0);  // id of the last segment whose growth reached the point
-  std::vector<uint32_t> queue;
-  queue.reserve(n);
-  auto claim = [&](size_t i, int32_t id, float dist) {
-    if (dist < owner_dist[i]) {
-      owner_dist[i] = dist;
-      owner[i] = id;
-    }
-  };
+  std::vector<float> pl(4 * static_cast<size_t>(count));
   for (int k = 0; k < count; ++k) {
-    const int32_t id = k + 1;
-    const Eigen::Vector3f nrm = planes[k].n.cast<float>();
-    const float d = static_cast<float>(planes[k].d);
-    auto plane_dist = [&](size_t i) {
-      return std::fabs(nrm.x() * scan.xyz[3 * i] + nrm.y() * scan.xyz[3 * i + 1] +
-                       nrm.z() * scan.xyz[3 * i + 2] - d);
-    };
-    queue.clear();
+    for (int j = 0; j < 3; ++j) pl[4 * k + j] = static_cast<float>(planes[k].n[j]);
+    pl[4 * k + 3] = static_cast<float>(planes[k].d);
+  }
+  // Growth of each segment, one task per segment: breadth-first from all its points over mesh
+  // edges within the distance limit, to any point near its plane, owned or not (§3). Each task
+  // lists the points it claims with their distance.
+  std::vector<std::vector<Claim>> claims(count);
+  tbb::enumerable_thread_specific<GrowScratch> scratch([n] {
+    GrowScratch s;
+    s.visited.assign(n, 0);
+    return s;
+  });
+  parallel_for_tasks(exec, static_cast<size_t>(count), [&](size_t k) {
+    GrowScratch& s = scratch.local();
+    const int32_t id = static_cast<int32_t>(k) + 1;
+    const float* plane = &pl[4 * k];
+    std::vector<Claim>& out = claims[k];
+    s.queue.clear();
     for (uint32_t m = members.offset[k]; m < members.offset[k + 1]; ++m) {
       const uint32_t i = members.index[m];
-      visited[i] = id;
-      claim(i, id, plane_dist(i));
-      queue.push_back(i);
+      s.visited[i] = id;
+      out.push_back({i, plane_distance(xyz, i, plane)});
+      s.queue.push_back(i);
     }
-    // Breadth-first growth: any reachable neighbour near the plane, owned or not (§3).
-    for (size_t head = 0; head < queue.size(); ++head) {
-      const size_t cur = queue[head];
-      const float limit = step_limit(scan, cur, params);
-      for_each_neighbour(mesh, cur, [&](size_t nb) {
-        if (visited[nb] == id || !scan.valid(nb)) return;
-        if (!((scan.point(nb) - scan.point(cur)).norm() < limit)) return;
-        const float dist = plane_dist(nb);
+    for (size_t head = 0; head < s.queue.size(); ++head) {
+      const size_t cur = s.queue[head];
+      for_each_masked(mesh, cur, masks.near[cur], [&](size_t nb) {
+        if (s.visited[nb] == id) return;
+        const float dist = plane_distance(xyz, nb, plane);
         if (!(dist < params.grow_distance)) return;
-        visited[nb] = id;
-        claim(nb, id, dist);
-        queue.push_back(static_cast<uint32_t>(nb));
+        s.visited[nb] = id;
+        out.push_back({static_cast<uint32_t>(nb), dist});
+        s.queue.push_back(static_cast<uint32_t>(nb));
       });
     }
-  }
+  });
+  // Owner of each point: the claiming segment with the closest plane (strictly closer replaces
+  // and segments are taken in index order, so on an exact tie the lower index keeps it).
+  std::vector<int32_t> owner(n, 0);
+  std::vector<float> owner_dist(n, std::numeric_limits<float>::infinity());
+  for (int k = 0; k < count; ++k)
+    for (const Claim& c : claims[k])
+      if (c.dist < owner_dist[c.point]) {
+        owner_dist[c.point] = c.dist;
+        owner[c.point] = k + 1;
+      }
+  claims = {};
   // Resegmentation: growth over neighbours with the same owner index, so that every segment is
   // one connected set. Each piece keeps its parent's plane; pieces too small to have been
   // accepted in stage 3 are dropped.
   std::vector<int32_t> out(n, 0);
   std::vector<Plane> out_planes;
+  std::vector<uint32_t> out_parent;
   std::vector<char> done(n, 0);
+  std::vector<uint32_t> queue;
+  queue.reserve(n);
   for (size_t seed = 0; seed < n; ++seed) {
     if (owner[seed] == 0 || done[seed]) continue;
     const int32_t parent = owner[seed];
@@ -96,16 +130,15 @@ void secondary_segmentation(const Scan& scan, const Mesh& mesh, std::vector<int3
     done[seed] = 1;
     for (size_t head = 0; head < queue.size(); ++head) {
       const size_t cur = queue[head];
-      const float limit = step_limit(scan, cur, params);
-      for_each_neighbour(mesh, cur, [&](size_t nb) {
+      for_each_masked(mesh, cur, masks.near[cur], [&](size_t nb) {
         if (done[nb] || owner[nb] != parent) return;
-        if (!((scan.point(nb) - scan.point(cur)).norm() < limit)) return;
         done[nb] = 1;
         queue.push_back(static_cast<uint32_t>(nb));
       });
     }
     if (static_cast<int>(queue.size()) <= params.min_points) continue;
     out_planes.push_back(planes[parent - 1]);
+    out_parent.push_back(static_cast<uint32_t>(parent - 1));
     const int32_t id = static_cast<int32_t>(out_planes.size());
     for (uint32_t i : queue) out[i] = id;
   }
@@ -119,13 +152,10 @@ void secondary_segmentation(const Scan& scan, const Mesh& mesh, std::vector<int3
   for (size_t head = 0; head < queue.size(); ++head) {
     const size_t cur = queue[head];
     const int32_t id = out[cur];
-    const Plane& pl = out_planes[id - 1];
-    const float limit = step_limit(scan, cur, params);
-    for_each_neighbour(mesh, cur, [&](size_t nb) {
+    const float* plane = &pl[4 * out_parent[id - 1]];
+    for_each_masked(mesh, cur, masks.near[cur], [&](size_t nb) {
       if (out[nb] != 0 || owner[nb] == 0) return;
-      if (!((scan.point(nb) - scan.point(cur)).norm() < limit)) return;
-      if (!(std::fabs(pl.signed_distance(scan.point(nb).cast<double>())) < params.grow_distance))
-        return;
+      if (!(plane_distance(xyz, nb, plane) < params.grow_distance)) return;
       out[nb] = id;
       queue.push_back(static_cast<uint32_t>(nb));
     });

@@ -20,6 +20,13 @@ std::vector<int32_t> primary_segmentation(const Scan& scan, const Mesh& mesh,
                                           const Normals& normals, const PrzybylskiParams& params,
                                           int& count);
 
+struct EdgeMasks;
+/// The same with the per-edge conditions already evaluated (edge_masks(), host/seg/przybylski/
+/// edges.hpp, with the same params): the region growing then only reads bits.
+std::vector<int32_t> primary_segmentation(const Scan& scan, const Mesh& mesh,
+                                          const Normals& normals, const EdgeMasks& masks,
+                                          const PrzybylskiParams& params, int& count);
+
 /// Stage 2 + 3 result for one segment.
 struct SegmentFit {
   Plane plane;
@@ -57,6 +64,13 @@ std::vector<Plane> accept_segments(std::vector<int32_t>& label,
 /// points join an adjacent kept segment when within grow_distance of its plane (else label 0).
 /// Rewrites label and planes.
 void secondary_segmentation(const Scan& scan, const Mesh& mesh, std::vector<int32_t>& label,
+                            std::vector<Plane>& planes, const PrzybylskiParams& params);
+
+/// The same with the edge masks precomputed (edge_masks() with the same params) and the
+/// point-plane distance tests of the growth run on exec's back-end; the result does not depend
+/// on the back-end or thread count.
+void secondary_segmentation(const Exec& exec, const Scan& scan, const Mesh& mesh,
+                            const EdgeMasks& masks, std::vector<int32_t>& label,
                             std::vector<Plane>& planes, const PrzybylskiParams& params);
 
 /// Segment adjacency: sorted, unique neighbour lists (1-based ids) of segments 1..count, two

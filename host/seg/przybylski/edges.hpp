@@ -1,0 +1,38 @@
+#pragma once
+// Per-edge tests of Przybylski & Putz §3 that depend only on the two vertices of a mesh edge,
+// evaluated once for the whole scan (data-parallel, on the chosen back-end) so that the serial
+// region growing of stages 1 and 4 only reads bits. Bit k of a mask stands for mesh neighbour k
+// (kNeighbourOffsets order, as Mesh::nbr).
+#include <cstdint>
+#include <vector>
+
+#include "host/seg/przybylski/przybylski.hpp"
+
+namespace dualmap::przybylski {
+
+struct EdgeMasks {
+  /// Bit k: neighbour k is a mesh neighbour, valid, and closer to vertex i than the §3 distance
+  /// limit max_step + max_step_rel * range(i) (condition 2, the limit taken at i).
+  std::vector<uint8_t> near;
+  /// Bit k: near, both vertices have a normal, |n_i . n_k| > min_normal_dot (condition 3) and
+  /// |n_i . unit(p_k - p_i)| < max_step_normal_dot (condition 4), i being the current point.
+  std::vector<uint8_t> primary;
+};
+
+/// The masks of every vertex of `scan` (mesh and normals of this scan), on exec's back-end; the
+/// result does not depend on the back-end or thread count.
+EdgeMasks edge_masks(const Exec& exec, const Scan& scan, const Mesh& mesh, const Normals& normals,
+                     const PrzybylskiParams& params);
+
+/// Calls f(j) for every neighbour j of vertex i whose bit is set in `bits` (a mask of i).
+template <class F>
+inline void for_each_masked(const Mesh& mesh, size_t i, uint8_t bits, F&& f) {
+  if (bits == 0) return;
+  const long cols = mesh.cols;
+  for (int k = 0; k < 6; ++k)
+    if (bits & (1u << k))
+      f(static_cast<size_t>(static_cast<long>(i) + kNeighbourOffsets[k][0] * cols +
+                            kNeighbourOffsets[k][1]));
+}
+
+}  // namespace dualmap::przybylski
