@@ -45,21 +45,19 @@ std::vector<float> refine_segments(const Exec& exec, const Scan& scan, const Mes
   const int count = seg.segment_count();
   for (int32_t l : seg.label)
     if (l < 0 || l > count) throw Error("refine", "label " + std::to_string(l) + " has no plane");
-  // Smoothing: each segment point onto its plane along the plane normal, by d_i.
-  std::vector<float> smooth(scan.xyz);
-  parallel_for(exec, n, [&](size_t i) {
-    const int k = seg.label[i];
-    if (k <= 0 || !scan.valid(i)) return;
-    const Plane& pl = seg.planes[k - 1];
-    const Eigen::Vector3d p = scan.point(i).cast<double>();
-    const Eigen::Vector3d q = p - pl.signed_distance(p) * pl.n;
-    for (int j = 0; j < 3; ++j) smooth[3 * i + j] = static_cast<float>(q[j]);
-  });
-  // Edge improvement, reading only the smoothed positions (so the result is order-free).
-  std::vector<float> out(smooth);
+  // Smoothing: each segment point onto its plane along the plane normal, by d_i; then edge
+  // improvement of that smoothed point. A vertex reads only its own position and its
+  // neighbours' labels, so one pass writes the output (order-free, any back-end).
+  std::vector<float> out(scan.xyz);
   parallel_for(exec, n, [&](size_t i) {
     const int a = seg.label[i];
     if (a <= 0 || !scan.valid(i)) return;
+    const Plane& pa = seg.planes[a - 1];
+    const Eigen::Vector3d raw = scan.point(i).cast<double>();
+    const Eigen::Vector3d q = raw - pa.signed_distance(raw) * pa.n;
+    // The smoothed position, rounded to float as stored.
+    const Eigen::Vector3d p = q.cast<float>().cast<double>();
+    for (int j = 0; j < 3; ++j) out[3 * i + j] = static_cast<float>(p[j]);
     int others[6], m = 0;
     przybylski::for_each_neighbour(mesh, i, [&](size_t j) {
       const int b = seg.label[j];
@@ -69,8 +67,6 @@ std::vector<float> refine_segments(const Exec& exec, const Scan& scan, const Mes
       others[m++] = b;
     });
     if (m == 0) return;
-    const Eigen::Vector3d p(smooth[3 * i], smooth[3 * i + 1], smooth[3 * i + 2]);
-    const Plane& pa = seg.planes[a - 1];
     double best = params.sigma_p;
     Eigen::Vector3d target = p;
     bool moved = false;

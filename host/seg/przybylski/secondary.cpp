@@ -84,6 +84,7 @@ void secondary_segmentation(const Exec& exec, const Scan& scan, const Mesh& mesh
     const float* plane = &pl[4 * k];
     std::vector<Claim>& out = claims[k];
     s.queue.clear();
+    out.reserve(2 * static_cast<size_t>(members.offset[k + 1] - members.offset[k]));
     for (uint32_t m = members.offset[k]; m < members.offset[k + 1]; ++m) {
       const uint32_t i = members.index[m];
       s.visited[i] = id;
