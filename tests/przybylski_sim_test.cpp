@@ -90,6 +90,26 @@ TEST_P(PrzybylskiSimplify, FewerTrianglesAndEveryPlanarVertexWithinSigmaP) {
             << d.points << " vertices\n";
   EXPECT_GE(reduction, c.min_reduction);
   EXPECT_LE(d.max, sp.sigma_p);
+  // The segments are simplified in parallel: the same mesh on every back-end.
+  for (Exec exec : {Exec{Backend::Tbb, 2}, Exec{Backend::OpenMP, 2}}) {
+    const PlanarMesh other = simplify_planes(r.mesh, r.seg, xyz, c.mode, sp, exec);
+    EXPECT_EQ(other.xyz, pm.xyz) << backend_name(exec.backend);
+    EXPECT_EQ(other.tri, pm.tri) << backend_name(exec.backend);
+    EXPECT_EQ(other.segment, pm.segment) << backend_name(exec.backend);
+  }
+}
+
+TEST(PrzybylskiSceneBackends, OfficeSegmentsAlikeOnEveryBackEnd) {
+  const Scan scan = simulate("office", 1);
+  std::vector<int32_t> reference;
+  for (Exec exec : {Exec{Backend::Serial, 1}, Exec{Backend::Tbb, 2}, Exec{Backend::OpenMP, 2},
+                    Exec{Backend::Tbb, 3}}) {
+    const Mesh mesh = build_mesh(exec, scan);
+    const Normals normals = estimate_normals(exec, scan, mesh);
+    const Segmentation seg = segment_przybylski(exec, scan, mesh, normals);
+    if (reference.empty()) reference = seg.label;
+    EXPECT_EQ(seg.label, reference) << backend_name(exec.backend) << " x" << exec.threads;
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(
