@@ -48,7 +48,7 @@ SegmentScanResult segment_scan(const Exec& exec, const Scan& scan, const Segment
     const std::vector<float> refined = refine_segments(exec, scan, r.mesh, r.seg);
     p.refine_ms = ms_since(t0);
     t0 = Clock::now();
-    p.planes = simplify_planes(r.mesh, r.seg, refined, p.mode);
+    p.planes = simplify_planes(r.mesh, r.seg, refined, p.mode, {}, exec);
     p.simplify_ms = ms_since(t0);
     p.triangles_before = planar_triangle_count(r.mesh, r.seg.label);
     r.planes = std::move(p);
