@@ -143,10 +143,18 @@ size_t filter_slot(uint64_t code) {
 
 RayKeys ray_keys(const Exec& exec, const OctreeGrid& grid, const Rays& rays, double max_range) {
   require_cpu(exec);
-  const OctreeKeyParams p = make_key_params(grid, max_range, rays.count);
 #if DUALMAP_HAVE_VULKAN
-  if (exec.backend == Backend::Vulkan) return vulkan::ray_keys(p, rays, exec.threads);
+  if (exec.backend == Backend::Vulkan)
+    return vulkan::ray_keys(make_key_params(grid, max_range, rays.count), rays, exec.threads);
 #endif
+  RayKeys out;
+  if (ray_keys_bitmap(exec, grid, rays, max_range, out)) return out;
+  return ray_keys_sorted(exec, grid, rays, max_range);
+}
+
+RayKeys ray_keys_sorted(const Exec& exec, const OctreeGrid& grid, const Rays& rays,
+                        double max_range) {
+  const OctreeKeyParams p = make_key_params(grid, max_range, rays.count);
   const size_t n = rays.count;
   const size_t blocks = (n + kRayBlock - 1) / kRayBlock;
   RayKeys out;

@@ -4,7 +4,7 @@
 // (kernels/octree_keys_element.hpp), as Morton codes. Ray cells are compacted by prefix sum
 // (count pass, exclusive scan, write pass) and deduplicated by a parallel radix sort + unique,
 // so an octree insertion touches each cell once. Results are identical on every back-end and
-// thread count. The Vulkan twin is not written yet: Backend::Vulkan throws dualmap::Error.
+// thread count. Backend::Vulkan runs shaders/octree_keys.comp (kernels/vulkan/octree_keys.cpp).
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -61,9 +61,25 @@ struct RayKeys {
   size_t crossed = 0;        ///< free cells summed over rays, before deduplication
 };
 
-/// All cells of `rays` (max_range < 0: no limit) on exec's back-end.
+/// All cells of `rays` (max_range < 0: no limit) on exec's back-end. On the CPU back-ends this
+/// is ray_keys_bitmap when the scan's bounding box has at most kRayBitmapMaxCells cells, else
+/// ray_keys_sorted; both give the same result.
 RayKeys ray_keys(const Exec& exec, const OctreeGrid& grid, const Rays& rays,
                  double max_range = -1.0);
+
+/// Largest bounding box (cells, 1 bit each: 32 MiB) ray_keys marks in a bitmap.
+inline constexpr uint64_t kRayBitmapMaxCells = uint64_t{1} << 28;
+
+/// ray_keys on a CPU back-end by walking every ray into one bitmap of the key box of all ray
+/// segments (kernels/octree_ray_bitmap.cpp): no per-cell output, no sort of crossed cells.
+/// Returns false, leaving out untouched, when the box (in bricks of 8^3) exceeds max_cells.
+bool ray_keys_bitmap(const Exec& exec, const OctreeGrid& grid, const Rays& rays, double max_range,
+                     RayKeys& out, uint64_t max_cells = kRayBitmapMaxCells);
+
+/// ray_keys on a CPU back-end by writing every ray's cells (per-block filter), radix sort and
+/// unique: any box size. The reference for ray_keys_bitmap.
+RayKeys ray_keys_sorted(const Exec& exec, const OctreeGrid& grid, const Rays& rays,
+                        double max_range = -1.0);
 
 /// The crossed cells of every ray, concatenated in ray order (duplicates kept), by count pass +
 /// exclusive scan + write pass. offsets (size count+1) receives each ray's first index.

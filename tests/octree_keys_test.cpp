@@ -12,6 +12,7 @@
 #include "host/core/error.hpp"
 #include "host/vk/available.hpp"
 #include "kernels/octree_keys.hpp"
+#include "kernels/octree_ray_walk.hpp"
 
 namespace dualmap {
 namespace {
@@ -249,6 +250,69 @@ TEST(OctreeKeys, MaxRangeCutsRaysAndDropsTheirHit) {
   EXPECT_EQ(k.free.size(), 18u);
   octree_keys::morton_decode(k.free.back(), key);
   EXPECT_EQ(key[0], 32768u + 18);
+}
+
+TEST(OctreeKeys, RayWalkVisitsTheCellsOfSegmentCells) {
+  std::mt19937 rng(23);
+  for (int depth : {8, 16}) {
+    const auto p = make_key_params(OctreeGrid{0.0625, depth}, 2.5);
+    std::vector<float> origins;
+    const std::vector<float> ends = test_rays(rng, 0.0625, origins);
+    for (size_t r = 0; r < ends.size() / 3; ++r) {
+      const float* o = &origins[3 * r];
+      const float* e = &ends[3 * r];
+      const auto ref = octree_keys::ray_cells(p, o, e, nullptr, 0);
+      std::vector<uint64_t> expect(ref.free_count);
+      octree_keys::ray_cells(p, o, e, expect.data(), ref.free_count);
+      const auto s = octree_keys::ray_segment(p, o, e);
+      EXPECT_EQ(s.occupied, ref.occupied);
+      EXPECT_EQ(s.ray_outside, ref.ray_outside);
+      std::vector<uint64_t> got;
+      if (s.walk)
+        octree_keys::walk_segment(p, o, s, [&](int32_t x, int32_t y, int32_t z) {
+          const uint32_t k[3] = {static_cast<uint32_t>(x), static_cast<uint32_t>(y),
+                                 static_cast<uint32_t>(z)};
+          got.push_back(octree_keys::morton_encode(k));
+        });
+      ASSERT_EQ(got, expect) << "depth " << depth << " ray " << r;
+    }
+  }
+}
+
+TEST(OctreeKeys, BitmapRayKeysEqualSortedRayKeys) {
+  std::mt19937 rng(29);
+  std::vector<float> origins;
+  std::vector<float> ends = test_rays(rng, 0.05, origins);
+  std::uniform_real_distribution<float> far(-20.0f, 20.0f);
+  for (int i = 0; i < 3000; ++i) {  // a scan from one origin, some beyond the range
+    origins.insert(origins.end(), {0.31f, -0.2f, 1.1f});
+    ends.insert(ends.end(), {far(rng), far(rng), far(rng) * 0.1f});
+  }
+  ends[0] = std::nanf("");  // an invalid ray
+  ends[4] = 9e3f;           // an end outside the cube (depth 16, 5 cm: +-1638 m)
+  Rays rays;
+  rays.ends = ends.data();
+  rays.origins = origins.data();
+  rays.count = ends.size() / 3;
+  for (double range : {-1.0, 15.0}) {
+    const OctreeGrid grid{0.05, 16};
+    const RayKeys ref = ray_keys_sorted(Exec{Backend::Serial, 1}, grid, rays, range);
+    ASSERT_GT(ref.free.size(), 10000u);
+    for (const Exec& exec : {Exec{Backend::Serial, 1}, Exec{Backend::Tbb, 2},
+                             Exec{Backend::OpenMP, 2}}) {
+      RayKeys got;
+      ASSERT_TRUE(ray_keys_bitmap(exec, grid, rays, range, got)) << range;
+      EXPECT_EQ(got.free, ref.free) << backend_name(exec.backend) << " range " << range;
+      EXPECT_EQ(got.occupied, ref.occupied);
+      EXPECT_EQ(got.crossed, ref.crossed);
+      EXPECT_EQ(got.rays_outside, ref.rays_outside);
+      EXPECT_EQ(got.ends_outside, ref.ends_outside);
+      EXPECT_EQ(got.invalid, ref.invalid);
+    }
+    RayKeys untouched;
+    EXPECT_FALSE(ray_keys_bitmap(Exec{Backend::Serial, 1}, grid, rays, range, untouched, 4096));
+    EXPECT_TRUE(untouched.free.empty());
+  }
 }
 
 // ---- identical across back-ends and thread counts --------------------------------------------

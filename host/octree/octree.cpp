@@ -120,13 +120,27 @@ void Octree::update(uint32_t leaf, int16_t step) {
   if (l.updates < 0xffff) ++l.updates;
 }
 
+void Octree::reserve_for(size_t cells) {
+  auto grow = [](auto& pool, size_t need) {
+    if (need > pool.capacity()) pool.reserve(std::max(need, 2 * pool.capacity()));
+  };
+  grow(leaves_, leaves_.size() + cells);
+  grow(nodes_, nodes_.size() + cells / 4 + 64);  // a guess; push_back grows past it
+}
+
 void Octree::apply_scan(const std::vector<uint64_t>& hits, const std::vector<uint64_t>& misses) {
-  for (uint64_t c : hits) update(insert_code(c), hit_);
-  size_t j = 0;
-  for (uint64_t c : misses) {  // hits first: a cell hit in this scan takes no miss
-    while (j < hits.size() && hits[j] < c) ++j;
-    if (j < hits.size() && hits[j] == c) continue;
-    update(insert_code(c), miss_);
+  reserve_for(hits.size() + misses.size());
+  // One merged pass in Morton order (consecutive codes share most of their path). A code in
+  // both lists gets the hit only (OctoMap: occupied wins, one update per cell per scan).
+  size_t i = 0, j = 0;
+  while (i < hits.size() || j < misses.size()) {
+    if (j == misses.size() || (i < hits.size() && hits[i] <= misses[j])) {
+      const uint64_t c = hits[i++];
+      if (j < misses.size() && misses[j] == c) ++j;
+      update(insert_code(c), hit_);
+    } else {
+      update(insert_code(misses[j++]), miss_);
+    }
   }
 }
 
@@ -169,8 +183,8 @@ size_t Octree::occupied_count() const {
 }
 
 size_t Octree::memory_bytes() const {
-  return sizeof(*this) + nodes_.capacity() * sizeof(Node) +
-         leaves_.capacity() * sizeof(OctreeLeaf) + payload_.capacity() * sizeof(PayloadEntry);
+  return sizeof(*this) + nodes_.size() * sizeof(Node) + leaves_.size() * sizeof(OctreeLeaf) +
+         payload_.size() * sizeof(PayloadEntry);
 }
 
 }  // namespace dualmap

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "kernels/huge_pages.hpp"
 #include "kernels/octree_keys.hpp"
 
 namespace dualmap {
@@ -97,7 +98,7 @@ class Octree {
   size_t inner_node_count() const { return nodes_.size(); }
   size_t leaf_count() const { return leaves_.size(); }
   size_t occupied_count() const;
-  /// Bytes held by the node pool, leaves and payload (capacity, not size).
+  /// Bytes of the nodes, leaves and payload entries in use (the pools may hold spare capacity).
   size_t memory_bytes() const;
   /// Child slot of an inner node (node index at levels < L-1, leaf index at level L-1).
   uint32_t child(uint32_t node, int c) const { return nodes_[node].child[c]; }
@@ -117,6 +118,8 @@ class Octree {
 
   void update(uint32_t leaf, int16_t step);
   uint32_t new_node();
+  /// Grows the pools' capacity (geometrically) for up to `cells` new leaves.
+  void reserve_for(size_t cells);
 
   template <class F>
   void visit(uint32_t node, int level, uint64_t prefix, F& f, const uint32_t* lo,
@@ -156,9 +159,9 @@ class Octree {
   OccupancyModel model_;
   octree_keys::OctreeKeyParams params_;
   int16_t hit_, miss_, clamp_min_, clamp_max_;
-  std::vector<Node> nodes_;
-  std::vector<OctreeLeaf> leaves_;
-  std::vector<PayloadEntry> payload_;
+  HugeVector<Node> nodes_;
+  HugeVector<OctreeLeaf> leaves_;
+  HugeVector<PayloadEntry> payload_;
   // insert_code's path cache: the nodes of the last inserted code's path.
   uint64_t last_code_ = octree_keys::kNoKey;
   uint32_t path_[17] = {};
