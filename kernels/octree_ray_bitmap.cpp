@@ -107,36 +107,41 @@ bool ray_keys_bitmap(const Exec& exec, const OctreeGrid& grid, const Rays& rays,
   HugeVector<uint64_t> bits(layout.cells / 64, 0);
   std::vector<uint64_t> block_crossed(blocks, 0);
   std::vector<std::vector<uint64_t>> overflow(blocks);
+  parallel_for(exec, blocks, [&](size_t b) {
+    // Locals, so that the walk keeps them in registers.
+    const uint32_t* const ax = layout.axis[0].data();
+    const uint32_t* const ay = layout.axis[1].data();
+    const uint32_t* const az = layout.axis[2].data();
+    const uint32_t nx = 8 * layout.bricks[0], ny = 8 * layout.bricks[1], nz = 8 * layout.bricks[2];
+    const uint32_t lx = layout.lo[0], ly = layout.lo[1], lz = layout.lo[2];
+    uint64_t* const words = bits.data();
+    std::vector<uint64_t>* const spill = &overflow[b];
+    auto mark = [=](int32_t x, int32_t y, int32_t z) {
+      const uint32_t ux = static_cast<uint32_t>(x) - lx, uy = static_cast<uint32_t>(y) - ly,
+                     uz = static_cast<uint32_t>(z) - lz;
+      if ((ux >= nx) | (uy >= ny) | (uz >= nz)) [[unlikely]] {
+        const uint32_t key[3] = {static_cast<uint32_t>(x), static_cast<uint32_t>(y),
+                                 static_cast<uint32_t>(z)};
+        spill->push_back(octree_keys::morton_encode(key));
+        return;
+      }
+      const uint32_t idx = ax[ux] + ay[uy] + az[uz];
+      const uint64_t mask = uint64_t{1} << (idx & 63);
+      std::atomic_ref<uint64_t> word(words[idx >> 6]);
+      if (!(word.load(std::memory_order_relaxed) & mask))
+        word.fetch_or(mask, std::memory_order_relaxed);
+    };
+    uint64_t crossed = 0;
+    for (size_t i = b * kWalkBlock, e = std::min(n, i + kWalkBlock); i < e; ++i)
+      if (seg[i].walk) crossed += octree_keys::walk_segment(p, origin_of(i), seg[i], mark);
+    block_crossed[b] = crossed;
+  });
+
   const uint32_t* ax = layout.axis[0].data();
   const uint32_t* ay = layout.axis[1].data();
   const uint32_t* az = layout.axis[2].data();
   const uint32_t nx = 8 * layout.bricks[0], ny = 8 * layout.bricks[1], nz = 8 * layout.bricks[2];
   const uint32_t lx = layout.lo[0], ly = layout.lo[1], lz = layout.lo[2];
-  parallel_for(exec, blocks, [&](size_t b) {
-    uint64_t crossed = 0;
-    auto& spill = overflow[b];
-    for (size_t i = b * kWalkBlock, e = std::min(n, i + kWalkBlock); i < e; ++i) {
-      if (!seg[i].walk) continue;
-      crossed += octree_keys::walk_segment(p, origin_of(i), seg[i], [&](int32_t x, int32_t y,
-                                                                        int32_t z) {
-        const uint32_t ux = static_cast<uint32_t>(x) - lx, uy = static_cast<uint32_t>(y) - ly,
-                       uz = static_cast<uint32_t>(z) - lz;
-        if (ux >= nx || uy >= ny || uz >= nz) {
-          const uint32_t key[3] = {static_cast<uint32_t>(x), static_cast<uint32_t>(y),
-                                   static_cast<uint32_t>(z)};
-          spill.push_back(octree_keys::morton_encode(key));
-          return;
-        }
-        const uint32_t idx = ax[ux] + ay[uy] + az[uz];
-        const uint64_t mask = uint64_t{1} << (idx & 63);
-        uint64_t& word = bits[idx >> 6];
-        if (std::atomic_ref<uint64_t>(word).load(std::memory_order_relaxed) & mask) return;
-        std::atomic_ref<uint64_t>(word).fetch_or(mask, std::memory_order_relaxed);
-      });
-    }
-    block_crossed[b] = crossed;
-  });
-
   out = RayKeys{};
   for (uint64_t c : block_crossed) out.crossed += c;
   std::vector<uint64_t> occupied;
