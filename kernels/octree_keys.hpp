@@ -71,7 +71,7 @@ RayKeys ray_keys(const Exec& exec, const OctreeGrid& grid, const Rays& rays,
 inline constexpr uint64_t kRayBitmapMaxCells = uint64_t{1} << 28;
 
 /// ray_keys on a CPU back-end by walking every ray into one bitmap of the key box of all ray
-/// segments (kernels/octree_ray_bitmap.cpp): no per-cell output, no sort of crossed cells.
+/// segments (kernels/octree_cell_sets.cpp): no per-cell output, no sort of crossed cells.
 /// Returns false, leaving out untouched, when the box (in bricks of 8^3) exceeds max_cells.
 bool ray_keys_bitmap(const Exec& exec, const OctreeGrid& grid, const Rays& rays, double max_range,
                      RayKeys& out, uint64_t max_cells = kRayBitmapMaxCells);
@@ -86,6 +86,13 @@ RayKeys ray_keys_sorted(const Exec& exec, const OctreeGrid& grid, const Rays& ra
 std::vector<uint64_t> ray_cells_compacted(const Exec& exec, const OctreeGrid& grid,
                                           const Rays& rays, double max_range,
                                           std::vector<uint64_t>* offsets = nullptr);
+
+/// The distinct cells of n points (xyz: 3 floats per point, metres, map frame) as sorted unique
+/// Morton codes (no kNoKey), with the outside / invalid counts of point_keys: the set
+/// point_keys + sort_unique gives, by marking a bitmap of the points' key box when it has at
+/// most max_cells cells (kernels/octree_cell_sets.cpp), else by that sort.
+PointKeys point_cells(const Exec& exec, const OctreeGrid& grid, const float* xyz, size_t n,
+                      uint64_t max_cells = kRayBitmapMaxCells);
 
 /// Sorts codes ascending and removes duplicates, in parallel (LSD radix sort over the bits that
 /// vary, 8 bits per pass, then a prefix-sum compaction). Same result on every back-end.

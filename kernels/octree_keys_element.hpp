@@ -22,10 +22,15 @@ inline constexpr uint64_t kNoKey = ~uint64_t{0};
 
 /// Key of one coordinate (metres); false when outside [0, 2^L) or not finite (never wraps).
 inline bool coord_to_key(const OctreeKeyParams& p, float coord, uint32_t& key) {
-  const double scaled = std::floor(p.inv_resolution * static_cast<double>(coord));
+  // floor(s) >= -half <=> s >= -half and floor(s) < half <=> s < half (half is an integer), so
+  // the range test needs no floor; inside it, floor is truncation corrected for negatives (the
+  // same value as std::floor, without the libm call baseline x86-64 makes for it).
+  const double scaled = p.inv_resolution * static_cast<double>(coord);
   const double half = static_cast<double>(p.half_size);
   if (!(scaled >= -half && scaled < half)) return false;  // NaN fails too
-  key = static_cast<uint32_t>(static_cast<int32_t>(scaled) + static_cast<int32_t>(p.half_size));
+  int32_t k = static_cast<int32_t>(scaled);
+  k -= static_cast<double>(k) > scaled ? 1 : 0;
+  key = static_cast<uint32_t>(k + static_cast<int32_t>(p.half_size));
   return true;
 }
 

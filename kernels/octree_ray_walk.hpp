@@ -2,7 +2,7 @@
 // CPU-only form of the ray walk of kernel "octree_keys": the same cells, in the same order, as
 // octree_keys::ray_cells / segment_cells (kernels/octree_keys_element.hpp, OctoMap's
 // computeRayKeys), but handed to a visitor as integer keys instead of being written as Morton
-// codes, with the DDA state in registers. kernels/octree_ray_bitmap.cpp marks them in a bitmap.
+// codes, with the DDA state in registers. kernels/octree_cell_sets.cpp marks them in a bitmap.
 // Equality with segment_cells is tested (tests/octree_keys_test.cpp).
 #include <bit>
 #include <cmath>

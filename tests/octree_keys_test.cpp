@@ -315,6 +315,32 @@ TEST(OctreeKeys, BitmapRayKeysEqualSortedRayKeys) {
   }
 }
 
+TEST(OctreeKeys, PointCellsAreTheSortedUniquePointKeys) {
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<float> u(-4.0f, 4.0f);
+  std::vector<float> xyz;
+  for (int i = 0; i < 30000; ++i) {  // clustered: many points per cell
+    const float c[3] = {u(rng), u(rng), u(rng) * 0.2f};
+    for (int j = 0; j < 3; ++j) xyz.insert(xyz.end(), {c[0] + 0.01f * j, c[1], c[2]});
+  }
+  xyz.insert(xyz.end(), {std::nanf(""), 0.0f, 0.0f, 5e4f, 0.0f, 0.0f, -0.0f, -1e-9f, 0.05f});
+  const size_t n = xyz.size() / 3;
+  const OctreeGrid grid{0.05, 16};
+  PointKeys expect = point_keys(Exec{Backend::Serial, 1}, grid, xyz.data(), n);
+  std::sort(expect.code.begin(), expect.code.end());
+  expect.code.erase(std::unique(expect.code.begin(), expect.code.end()), expect.code.end());
+  ASSERT_EQ(expect.code.back(), kNoKey);
+  expect.code.pop_back();
+  for (const Exec& exec : {Exec{Backend::Serial, 1}, Exec{Backend::Tbb, 2},
+                           Exec{Backend::OpenMP, 2}})
+    for (uint64_t max_cells : {kRayBitmapMaxCells, uint64_t{512}}) {  // bitmap, then sort
+      const PointKeys got = point_cells(exec, grid, xyz.data(), n, max_cells);
+      EXPECT_EQ(got.code, expect.code) << backend_name(exec.backend) << " " << max_cells;
+      EXPECT_EQ(got.outside, 1u);
+      EXPECT_EQ(got.invalid, 1u);
+    }
+}
+
 // ---- identical across back-ends and thread counts --------------------------------------------
 
 struct BackendCase {

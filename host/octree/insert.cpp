@@ -3,15 +3,12 @@
 namespace dualmap {
 
 InsertStats insert_points(const Exec& exec, Octree& tree, const float* xyz, size_t n) {
-  PointKeys keys = point_keys(exec, tree.grid(), xyz, n);
+  const PointKeys cells = point_cells(exec, tree.grid(), xyz, n);
   InsertStats s;
-  s.outside = keys.outside;
-  s.invalid = keys.invalid;
-  std::vector<uint64_t>& codes = keys.code;
-  sort_unique(exec, codes);
-  if (!codes.empty() && codes.back() == octree_keys::kNoKey) codes.pop_back();
-  s.hits = codes.size();
-  tree.apply_scan(codes, {});
+  s.outside = cells.outside;
+  s.invalid = cells.invalid;
+  s.hits = cells.code.size();
+  tree.apply_scan(cells.code, {});
   return s;
 }
 

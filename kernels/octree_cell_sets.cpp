@@ -1,0 +1,161 @@
+// Cell sets of a scan through a bitmap of its key box (kernels/cell_bitmap.hpp): ray_keys_bitmap
+// and point_cells, declared in kernels/octree_keys.hpp. Neighbouring rays of one scan cross the
+// same cells again and again (4.4 M crossed, 0.7 M distinct for the 65k-ray room scan), so
+// instead of writing every crossed cell and sorting, each ray walk (kernels/octree_ray_walk.hpp)
+// sets the bits of its cells in one bitmap shared by all threads: the set union does not depend
+// on the thread count or on the order of the rays.
+#include <algorithm>
+#include <atomic>
+#include <bit>
+#include <cmath>
+#include <numeric>
+
+#include "kernels/cell_bitmap.hpp"
+#include "kernels/huge_pages.hpp"
+#include "kernels/octree_keys.hpp"
+#include "kernels/octree_ray_walk.hpp"
+
+namespace dualmap {
+
+using octree_keys::kNoKey;
+using octree_keys::OctreeKeyParams;
+
+namespace {
+
+constexpr size_t kWalkBlock = 512;  // rays / points per fixed block
+
+}  // namespace
+
+bool ray_keys_bitmap(const Exec& exec, const OctreeGrid& grid, const Rays& rays, double max_range,
+                     RayKeys& out, uint64_t max_cells) {
+  const OctreeKeyParams p = make_key_params(grid, max_range, rays.count);
+  const size_t n = rays.count;
+  const size_t blocks = (n + kWalkBlock - 1) / kWalkBlock;
+  auto origin_of = [&](size_t i) { return rays.origins ? rays.origins + 3 * i : rays.origin; };
+
+  // Pass 1: each ray's segment, occupied cell and flags; the key box of all walked segments.
+  HugeVector<octree_keys::RaySegment> seg(n);
+  std::vector<cell_bitmap::KeyBox> block_box(blocks);
+  parallel_for(exec, blocks, [&](size_t b) {
+    cell_bitmap::KeyBox box;
+    for (size_t i = b * kWalkBlock, e = std::min(n, i + kWalkBlock); i < e; ++i) {
+      seg[i] = octree_keys::ray_segment(p, origin_of(i), rays.ends + 3 * i);
+      if (!seg[i].walk) continue;
+      box.add(seg[i].key_origin);
+      box.add(seg[i].key_end);
+    }
+    block_box[b] = box;
+  });
+  cell_bitmap::KeyBox box;
+  for (const auto& b : block_box) box.add(b);
+  box.pad(1, 2u * p.half_size);  // one cell of margin for rounding at the segment ends
+  if (cell_bitmap::brick_cells(box) > max_cells) return false;
+  cell_bitmap::Bitmap bitmap(box);
+
+  // Pass 2: walk every segment, set the bits of its cells. A cell outside the box (it cannot
+  // happen beyond the margin, but rounding is not proven) goes to its block's overflow list.
+  std::vector<uint64_t> block_crossed(blocks, 0);
+  std::vector<std::vector<uint64_t>> overflow(blocks);
+  parallel_for(exec, blocks, [&](size_t b) {
+    const cell_bitmap::Bitmap::Marker marker = bitmap.marker();
+    std::vector<uint64_t>* const spill = &overflow[b];
+    auto mark = [&marker, spill](int32_t x, int32_t y, int32_t z) {
+      const uint32_t key[3] = {static_cast<uint32_t>(x), static_cast<uint32_t>(y),
+                               static_cast<uint32_t>(z)};
+      if (!marker.mark(key[0], key[1], key[2])) [[unlikely]]
+        spill->push_back(octree_keys::morton_encode(key));
+    };
+    uint64_t crossed = 0;
+    for (size_t i = b * kWalkBlock, e = std::min(n, i + kWalkBlock); i < e; ++i)
+      if (seg[i].walk) crossed += octree_keys::walk_segment(p, origin_of(i), seg[i], mark);
+    block_crossed[b] = crossed;
+  });
+
+  out = RayKeys{};
+  for (uint64_t c : block_crossed) out.crossed += c;
+  std::vector<uint64_t> occupied;
+  occupied.reserve(n);
+  for (size_t i = 0; i < n; ++i) {
+    out.rays_outside += seg[i].ray_outside;
+    out.ends_outside += seg[i].end_outside;
+    out.invalid += seg[i].invalid;
+    if (seg[i].occupied != kNoKey) occupied.push_back(seg[i].occupied);
+  }
+  sort_unique(exec, occupied);
+  // OctoMap's "prefer occupied": clear the occupied cells from the free bits.
+  for (uint64_t code : occupied) bitmap.clear_code(code);
+  std::vector<uint64_t> free_cells = bitmap.sorted_codes(exec);
+
+  std::vector<uint64_t> spilled;
+  for (const auto& s : overflow) spilled.insert(spilled.end(), s.begin(), s.end());
+  if (!spilled.empty()) {
+    sort_unique(exec, spilled);
+    subtract_sorted(spilled, occupied);
+    std::vector<uint64_t> merged;
+    merged.reserve(free_cells.size() + spilled.size());
+    std::merge(free_cells.begin(), free_cells.end(), spilled.begin(), spilled.end(),
+               std::back_inserter(merged));
+    free_cells.swap(merged);  // disjoint: spilled cells are outside the box
+  }
+  out.free = std::move(free_cells);
+  out.occupied = std::move(occupied);
+  return true;
+}
+
+}  // namespace dualmap
+
+namespace dualmap {
+
+PointKeys point_cells(const Exec& exec, const OctreeGrid& grid, const float* xyz, size_t n,
+                      uint64_t max_cells) {
+  const OctreeKeyParams p = make_key_params(grid, -1.0, n);
+  PointKeys out;
+  if (exec.backend != Backend::Vulkan) {
+    const size_t blocks = (n + kWalkBlock - 1) / kWalkBlock;
+    std::vector<cell_bitmap::KeyBox> block_box(blocks);
+    std::vector<uint32_t> block_missing(blocks);
+    parallel_for(exec, blocks, [&](size_t b) {
+      cell_bitmap::KeyBox box;
+      uint32_t missing = 0;
+      for (size_t i = b * kWalkBlock, e = std::min(n, i + kWalkBlock); i < e; ++i) {
+        uint32_t k[3];
+        if (octree_keys::point_to_key(p, xyz + 3 * i, k)) box.add(k);
+        else ++missing;
+      }
+      block_box[b] = box;
+      block_missing[b] = missing;
+    });
+    cell_bitmap::KeyBox box;
+    for (const auto& b : block_box) box.add(b);
+    box.pad(0, 2u * p.half_size);
+    if (cell_bitmap::brick_cells(box) <= max_cells) {
+      cell_bitmap::Bitmap bitmap(box);
+      parallel_for(exec, blocks, [&](size_t b) {
+        if (block_missing[b] == std::min(n - b * kWalkBlock, kWalkBlock)) return;
+        const cell_bitmap::Bitmap::Marker marker = bitmap.marker();
+        for (size_t i = b * kWalkBlock, e = std::min(n, i + kWalkBlock); i < e; ++i) {
+          uint32_t k[3];
+          if (octree_keys::point_to_key(p, xyz + 3 * i, k)) marker.mark(k[0], k[1], k[2]);
+        }
+      });
+      out.code = bitmap.sorted_codes(exec);
+      for (size_t b = 0; b < blocks; ++b) {
+        if (block_missing[b] == 0) continue;
+        for (size_t i = b * kWalkBlock, e = std::min(n, i + kWalkBlock); i < e; ++i) {
+          uint32_t k[3];
+          if (octree_keys::point_to_key(p, xyz + 3 * i, k)) continue;
+          const float* q = xyz + 3 * i;
+          if (std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2])) ++out.outside;
+          else ++out.invalid;
+        }
+      }
+      return out;
+    }
+  }
+  out = point_keys(exec, grid, xyz, n);
+  sort_unique(exec, out.code);
+  if (!out.code.empty() && out.code.back() == kNoKey) out.code.pop_back();
+  return out;
+}
+
+}  // namespace dualmap
