@@ -17,21 +17,33 @@
 
 namespace dualmap::cell_bitmap {
 
-/// Inclusive key box.
+/// Inclusive key box, with the sum of the keys added (for their mean).
 struct KeyBox {
   uint32_t lo[3] = {0xffffffffu, 0xffffffffu, 0xffffffffu};
   uint32_t hi[3] = {0, 0, 0};
+  uint64_t sum[3] = {0, 0, 0};
+  uint64_t count = 0;
   bool empty() const { return lo[0] > hi[0]; }
   void add(const uint32_t k[3]) {
     for (int a = 0; a < 3; ++a) {
       lo[a] = std::min(lo[a], k[a]);
       hi[a] = std::max(hi[a], k[a]);
+      sum[a] += k[a];
     }
+    ++count;
   }
   void add(const KeyBox& b) {
     if (b.empty()) return;
-    add(b.lo);
-    add(b.hi);
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], b.lo[a]);
+      hi[a] = std::max(hi[a], b.hi[a]);
+      sum[a] += b.sum[a];
+    }
+    count += b.count;
+  }
+  /// The mean key (all keys added), rounded down.
+  void mean(uint64_t out[3]) const {
+    for (int a = 0; a < 3; ++a) out[a] = count ? sum[a] / count : 0;
   }
   /// Grows the box by `margin` cells on every side, inside [0, size); an empty box becomes {0}.
   void pad(uint32_t margin, uint32_t size) {
@@ -46,7 +58,27 @@ struct KeyBox {
   }
 };
 
-/// Cells of the box in bricks (a multiple of 512); check it against a limit before Bitmap.
+/// The box to mark for a scan whose keys span `full`: `full` itself when it has at most
+/// max_cells cells, else, on each axis longer than W cells (W^3 <= max_cells, a power of two),
+/// the W cells centred at `centre`. Cells outside the chosen box are handled by the caller.
+inline KeyBox choose_box(const KeyBox& full, const uint64_t centre[3], uint64_t max_cells) {
+  if (full.empty()) return full;
+  uint64_t cells = 1;
+  for (int a = 0; a < 3; ++a) cells *= uint64_t{full.hi[a] - full.lo[a]} + 16;
+  if (cells <= max_cells) return full;
+  uint32_t w = 8;
+  while (uint64_t{2 * w} * (2 * w) * (2 * w) <= max_cells) w *= 2;
+  KeyBox box = full;
+  for (int a = 0; a < 3; ++a) {
+    if (full.hi[a] - full.lo[a] < w) continue;
+    const uint64_t lo = centre[a] > w / 2 ? centre[a] - w / 2 : 0;
+    box.lo[a] = static_cast<uint32_t>(std::clamp<uint64_t>(lo, full.lo[a], full.hi[a] - (w - 1)));
+    box.hi[a] = box.lo[a] + (w - 9);  // + the brick rounding of lo: at most w cells
+  }
+  return box;
+}
+
+/// Cells of the box in bricks (a multiple of 512).
 inline uint64_t brick_cells(const KeyBox& box) {
   uint64_t cells = 512;
   for (int a = 0; a < 3; ++a) cells *= (((box.hi[a] - (box.lo[a] & ~7u)) >> 3) + 1);

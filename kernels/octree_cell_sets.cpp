@@ -26,8 +26,8 @@ constexpr size_t kWalkBlock = 512;  // rays / points per fixed block
 
 }  // namespace
 
-bool ray_keys_bitmap(const Exec& exec, const OctreeGrid& grid, const Rays& rays, double max_range,
-                     RayKeys& out, uint64_t max_cells) {
+RayKeys ray_keys_bitmap(const Exec& exec, const OctreeGrid& grid, const Rays& rays,
+                        double max_range, uint64_t max_cells) {
   const OctreeKeyParams p = make_key_params(grid, max_range, rays.count);
   const size_t n = rays.count;
   const size_t blocks = (n + kWalkBlock - 1) / kWalkBlock;
@@ -49,11 +49,12 @@ bool ray_keys_bitmap(const Exec& exec, const OctreeGrid& grid, const Rays& rays,
   cell_bitmap::KeyBox box;
   for (const auto& b : block_box) box.add(b);
   box.pad(1, 2u * p.half_size);  // one cell of margin for rounding at the segment ends
-  if (cell_bitmap::brick_cells(box) > max_cells) return false;
-  cell_bitmap::Bitmap bitmap(box);
+  uint64_t centre[3];
+  box.mean(centre);
+  cell_bitmap::Bitmap bitmap(cell_bitmap::choose_box(box, centre, max_cells));
 
-  // Pass 2: walk every segment, set the bits of its cells. A cell outside the box (it cannot
-  // happen beyond the margin, but rounding is not proven) goes to its block's overflow list.
+  // Pass 2: walk every segment, set the bits of its cells. A cell outside the bitmap's box (long
+  // rays of a large scan) goes to its block's overflow list, sorted and merged at the end.
   std::vector<uint64_t> block_crossed(blocks, 0);
   std::vector<std::vector<uint64_t>> overflow(blocks);
   parallel_for(exec, blocks, [&](size_t b) {
@@ -71,7 +72,7 @@ bool ray_keys_bitmap(const Exec& exec, const OctreeGrid& grid, const Rays& rays,
     block_crossed[b] = crossed;
   });
 
-  out = RayKeys{};
+  RayKeys out;
   for (uint64_t c : block_crossed) out.crossed += c;
   std::vector<uint64_t> occupied;
   occupied.reserve(n);
@@ -99,7 +100,7 @@ bool ray_keys_bitmap(const Exec& exec, const OctreeGrid& grid, const Rays& rays,
   }
   out.free = std::move(free_cells);
   out.occupied = std::move(occupied);
-  return true;
+  return out;
 }
 
 }  // namespace dualmap
@@ -128,29 +129,41 @@ PointKeys point_cells(const Exec& exec, const OctreeGrid& grid, const float* xyz
     cell_bitmap::KeyBox box;
     for (const auto& b : block_box) box.add(b);
     box.pad(0, 2u * p.half_size);
-    if (cell_bitmap::brick_cells(box) <= max_cells) {
-      cell_bitmap::Bitmap bitmap(box);
-      parallel_for(exec, blocks, [&](size_t b) {
-        if (block_missing[b] == std::min(n - b * kWalkBlock, kWalkBlock)) return;
-        const cell_bitmap::Bitmap::Marker marker = bitmap.marker();
-        for (size_t i = b * kWalkBlock, e = std::min(n, i + kWalkBlock); i < e; ++i) {
-          uint32_t k[3];
-          if (octree_keys::point_to_key(p, xyz + 3 * i, k)) marker.mark(k[0], k[1], k[2]);
-        }
-      });
-      out.code = bitmap.sorted_codes(exec);
-      for (size_t b = 0; b < blocks; ++b) {
-        if (block_missing[b] == 0) continue;
-        for (size_t i = b * kWalkBlock, e = std::min(n, i + kWalkBlock); i < e; ++i) {
-          uint32_t k[3];
-          if (octree_keys::point_to_key(p, xyz + 3 * i, k)) continue;
-          const float* q = xyz + 3 * i;
-          if (std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2])) ++out.outside;
-          else ++out.invalid;
-        }
+    uint64_t centre[3];
+    box.mean(centre);
+    cell_bitmap::Bitmap bitmap(cell_bitmap::choose_box(box, centre, max_cells));
+    std::vector<std::vector<uint64_t>> overflow(blocks);  // points outside the bitmap's box
+    parallel_for(exec, blocks, [&](size_t b) {
+      if (block_missing[b] == std::min(n - b * kWalkBlock, kWalkBlock)) return;
+      const cell_bitmap::Bitmap::Marker marker = bitmap.marker();
+      for (size_t i = b * kWalkBlock, e = std::min(n, i + kWalkBlock); i < e; ++i) {
+        uint32_t k[3];
+        if (octree_keys::point_to_key(p, xyz + 3 * i, k) && !marker.mark(k[0], k[1], k[2]))
+          overflow[b].push_back(octree_keys::morton_encode(k));
       }
-      return out;
+    });
+    out.code = bitmap.sorted_codes(exec);
+    std::vector<uint64_t> spilled;
+    for (const auto& o : overflow) spilled.insert(spilled.end(), o.begin(), o.end());
+    if (!spilled.empty()) {
+      sort_unique(exec, spilled);
+      std::vector<uint64_t> merged;
+      reserve_huge(merged, out.code.size() + spilled.size());
+      std::merge(out.code.begin(), out.code.end(), spilled.begin(), spilled.end(),
+                 std::back_inserter(merged));  // disjoint: spilled cells are outside the box
+      out.code.swap(merged);
     }
+    for (size_t b = 0; b < blocks; ++b) {
+      if (block_missing[b] == 0) continue;
+      for (size_t i = b * kWalkBlock, e = std::min(n, i + kWalkBlock); i < e; ++i) {
+        uint32_t k[3];
+        if (octree_keys::point_to_key(p, xyz + 3 * i, k)) continue;
+        const float* q = xyz + 3 * i;
+        if (std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2])) ++out.outside;
+        else ++out.invalid;
+      }
+    }
+    return out;
   }
   out = point_keys(exec, grid, xyz, n);
   sort_unique(exec, out.code);

@@ -147,9 +147,7 @@ RayKeys ray_keys(const Exec& exec, const OctreeGrid& grid, const Rays& rays, dou
   if (exec.backend == Backend::Vulkan)
     return vulkan::ray_keys(make_key_params(grid, max_range, rays.count), rays, exec.threads);
 #endif
-  RayKeys out;
-  if (ray_keys_bitmap(exec, grid, rays, max_range, out)) return out;
-  return ray_keys_sorted(exec, grid, rays, max_range);
+  return ray_keys_bitmap(exec, grid, rays, max_range);
 }
 
 RayKeys ray_keys_sorted(const Exec& exec, const OctreeGrid& grid, const Rays& rays,

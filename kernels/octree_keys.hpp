@@ -61,20 +61,22 @@ struct RayKeys {
   size_t crossed = 0;        ///< free cells summed over rays, before deduplication
 };
 
-/// All cells of `rays` (max_range < 0: no limit) on exec's back-end. On the CPU back-ends this
-/// is ray_keys_bitmap when the scan's bounding box has at most kRayBitmapMaxCells cells, else
-/// ray_keys_sorted; both give the same result.
+/// All cells of `rays` (max_range < 0: no limit) on exec's back-end; on the CPU back-ends this is
+/// ray_keys_bitmap.
 RayKeys ray_keys(const Exec& exec, const OctreeGrid& grid, const Rays& rays,
                  double max_range = -1.0);
 
-/// Largest bounding box (cells, 1 bit each: 32 MiB) ray_keys marks in a bitmap.
+/// Most cells (1 bit each: 32 MiB) of the bitmap ray_keys marks.
 inline constexpr uint64_t kRayBitmapMaxCells = uint64_t{1} << 28;
+/// Most cells (2 MiB) of the bitmap point_cells marks.
+inline constexpr uint64_t kPointBitmapMaxCells = uint64_t{1} << 24;
 
 /// ray_keys on a CPU back-end by walking every ray into one bitmap of the key box of all ray
-/// segments (kernels/octree_cell_sets.cpp): no per-cell output, no sort of crossed cells.
-/// Returns false, leaving out untouched, when the box (in bricks of 8^3) exceeds max_cells.
-bool ray_keys_bitmap(const Exec& exec, const OctreeGrid& grid, const Rays& rays, double max_range,
-                     RayKeys& out, uint64_t max_cells = kRayBitmapMaxCells);
+/// segments (kernels/octree_cell_sets.cpp): no per-cell output, no sort of crossed cells. When
+/// that box has more than max_cells cells, the bitmap covers a cube of at most max_cells around
+/// the mean key, and cells outside it are listed and sorted (same result, slower).
+RayKeys ray_keys_bitmap(const Exec& exec, const OctreeGrid& grid, const Rays& rays,
+                        double max_range = -1.0, uint64_t max_cells = kRayBitmapMaxCells);
 
 /// ray_keys on a CPU back-end by writing every ray's cells (per-block filter), radix sort and
 /// unique: any box size. The reference for ray_keys_bitmap.
@@ -88,11 +90,11 @@ std::vector<uint64_t> ray_cells_compacted(const Exec& exec, const OctreeGrid& gr
                                           std::vector<uint64_t>* offsets = nullptr);
 
 /// The distinct cells of n points (xyz: 3 floats per point, metres, map frame) as sorted unique
-/// Morton codes (no kNoKey), with the outside / invalid counts of point_keys: the set
-/// point_keys + sort_unique gives, by marking a bitmap of the points' key box when it has at
-/// most max_cells cells (kernels/octree_cell_sets.cpp), else by that sort.
+/// Morton codes (no kNoKey), with point_keys' outside / invalid counts: the set point_keys +
+/// sort_unique gives, by marking a bitmap of the points' key box (at most max_cells cells;
+/// points outside it are sorted) on the CPU back-ends, by that sort on Vulkan.
 PointKeys point_cells(const Exec& exec, const OctreeGrid& grid, const float* xyz, size_t n,
-                      uint64_t max_cells = kRayBitmapMaxCells);
+                      uint64_t max_cells = kPointBitmapMaxCells);
 
 /// Sorts codes ascending and removes duplicates, in parallel (LSD radix sort over the bits that
 /// vary, 8 bits per pass, then a prefix-sum compaction). Same result on every back-end.

@@ -283,7 +283,7 @@ TEST(OctreeKeys, BitmapRayKeysEqualSortedRayKeys) {
   std::mt19937 rng(29);
   std::vector<float> origins;
   std::vector<float> ends = test_rays(rng, 0.05, origins);
-  std::uniform_real_distribution<float> far(-20.0f, 20.0f);
+  std::uniform_real_distribution<float> far(-40.0f, 40.0f);
   for (int i = 0; i < 3000; ++i) {  // a scan from one origin, some beyond the range
     origins.insert(origins.end(), {0.31f, -0.2f, 1.1f});
     ends.insert(ends.end(), {far(rng), far(rng), far(rng) * 0.1f});
@@ -299,19 +299,16 @@ TEST(OctreeKeys, BitmapRayKeysEqualSortedRayKeys) {
     const RayKeys ref = ray_keys_sorted(Exec{Backend::Serial, 1}, grid, rays, range);
     ASSERT_GT(ref.free.size(), 10000u);
     for (const Exec& exec : {Exec{Backend::Serial, 1}, Exec{Backend::Tbb, 2},
-                             Exec{Backend::OpenMP, 2}}) {
-      RayKeys got;
-      ASSERT_TRUE(ray_keys_bitmap(exec, grid, rays, range, got)) << range;
-      EXPECT_EQ(got.free, ref.free) << backend_name(exec.backend) << " range " << range;
-      EXPECT_EQ(got.occupied, ref.occupied);
-      EXPECT_EQ(got.crossed, ref.crossed);
-      EXPECT_EQ(got.rays_outside, ref.rays_outside);
-      EXPECT_EQ(got.ends_outside, ref.ends_outside);
-      EXPECT_EQ(got.invalid, ref.invalid);
-    }
-    RayKeys untouched;
-    EXPECT_FALSE(ray_keys_bitmap(Exec{Backend::Serial, 1}, grid, rays, range, untouched, 4096));
-    EXPECT_TRUE(untouched.free.empty());
+                             Exec{Backend::OpenMP, 2}})
+      for (uint64_t max_cells : {kRayBitmapMaxCells, uint64_t{4096}}) {  // 16^3: most overflow
+        const RayKeys got = ray_keys_bitmap(exec, grid, rays, range, max_cells);
+        EXPECT_EQ(got.free, ref.free) << backend_name(exec.backend) << " range " << range;
+        EXPECT_EQ(got.occupied, ref.occupied);
+        EXPECT_EQ(got.crossed, ref.crossed);
+        EXPECT_EQ(got.rays_outside, ref.rays_outside);
+        EXPECT_EQ(got.ends_outside, ref.ends_outside);
+        EXPECT_EQ(got.invalid, ref.invalid);
+      }
   }
 }
 
@@ -333,7 +330,7 @@ TEST(OctreeKeys, PointCellsAreTheSortedUniquePointKeys) {
   expect.code.pop_back();
   for (const Exec& exec : {Exec{Backend::Serial, 1}, Exec{Backend::Tbb, 2},
                            Exec{Backend::OpenMP, 2}})
-    for (uint64_t max_cells : {kRayBitmapMaxCells, uint64_t{512}}) {  // bitmap, then sort
+    for (uint64_t max_cells : {kPointBitmapMaxCells, uint64_t{4096}}) {  // all in, most out
       const PointKeys got = point_cells(exec, grid, xyz.data(), n, max_cells);
       EXPECT_EQ(got.code, expect.code) << backend_name(exec.backend) << " " << max_cells;
       EXPECT_EQ(got.outside, 1u);
