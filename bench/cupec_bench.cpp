@@ -1,80 +1,40 @@
-// Cupec's segmentation end to end (mesh, normals, Algorithms 1-3) on a 181 x 361 laser scan of
-// a room and on PCL's 480 x 640 table_scene_mug frame, with points/s per stage as counters.
-// The room is an analytic stand-in for the simulator's office (host/sim had not landed when this
-// was written): a 7 x 5.5 x 3 m room with a table and a cabinet, seen by a nodding SICK-like
-// scanner (361 beams over 180 degrees, 181 tilt lines over 90 degrees), 5 mm range noise.
+// Cupec's segmentation end to end (mesh, normals, Algorithms 1-3) on the simulator's 181 x 361
+// office scan and on PCL's 480 x 640 table_scene_mug frame, with points/s per stage as counters.
 #include <benchmark/benchmark.h>
 
-#include <Eigen/Geometry>
 #include <chrono>
-#include <cmath>
 #include <filesystem>
-#include <random>
 
 #include "host/io/scan_io.hpp"
 #include "host/seg/cupec/cupec.hpp"
+#include "host/sim/builtin_scenes.hpp"
+#include "host/sim/ray_scene.hpp"
+#include "host/sim/scanner.hpp"
+#include "host/sim/scene.hpp"
 #include "kernels/mesh.hpp"
 #include "kernels/normals.hpp"
 
 namespace dualmap {
 namespace {
 
-struct Box {
-  Eigen::Vector3d lo, hi;
-};
-
-/// Distance along unit ray d from the origin to the first surface of the room (inside) or of an
-/// obstacle box (outside), +inf when none.
-double cast(const Eigen::Vector3d& d, const Box& room, const std::vector<Box>& boxes) {
-  double t_room = INFINITY;
-  for (int a = 0; a < 3; ++a) {
-    if (d[a] > 1e-12) t_room = std::min(t_room, room.hi[a] / d[a]);
-    if (d[a] < -1e-12) t_room = std::min(t_room, room.lo[a] / d[a]);
-  }
-  double best = t_room;
-  for (const Box& b : boxes) {
-    double t0 = 0, t1 = INFINITY;
-    for (int a = 0; a < 3; ++a) {
-      if (std::abs(d[a]) < 1e-12) {
-        if (0 < b.lo[a] || 0 > b.hi[a]) t0 = INFINITY;
-        continue;
-      }
-      double u = b.lo[a] / d[a], v = b.hi[a] / d[a];
-      if (u > v) std::swap(u, v);
-      t0 = std::max(t0, u), t1 = std::min(t1, v);
-    }
-    if (t0 <= t1 && t0 > 0) best = std::min(best, t0);
-  }
-  return best;
+/// The simulator's office scene as the benchmark scan: SICK LMS 200 on a nodding unit,
+/// 181 x 361, 5 mm range noise, scan seed 1 (the scan CupecSim.Office evaluates).
+Scan office_scan() {
+  const sim::SceneDesc desc = sim::builtin_scene("office", 1);
+  sim::ScannerConfig cfg;
+  cfg.seed = 1;
+  const sim::RayScene rays(sim::triangulate_scene(desc));
+  return sim::simulate_scan(rays, cfg, sim::sensor_pose(desc.sensor.position, desc.sensor.yaw_deg));
 }
 
-Scan room_scan(int rows = 181, int cols = 361, double sigma = 0.005) {
-  const Box room{{-3.0, -2.5, -1.2}, {4.0, 3.0, 1.8}};
-  const std::vector<Box> boxes = {{{1.0, -0.5, -1.2}, {2.0, 0.5, -0.45}},
-                                  {{-2.5, 2.4, -1.2}, {-1.5, 3.0, 0.8}}};
-  Scan s;
-  s.resize(rows, cols);
-  std::mt19937 gen(3);
-  std::normal_distribution<double> noise(0.0, sigma);
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < cols; ++c) {
-      const double el = (r - (rows - 1) / 2.0) * (M_PI / 2) / (rows - 1);
-      const double az = (c - (cols - 1) / 2.0) * M_PI / (cols - 1);
-      const Eigen::Vector3d d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
-      const double t = cast(d, room, boxes) + noise(gen);
-      const size_t i = static_cast<size_t>(r) * cols + c;
-      for (int k = 0; k < 3; ++k) s.xyz[3 * i + k] = static_cast<float>(t * d[k]);
-    }
-  return s;
-}
-
-void run_end_to_end(benchmark::State& state, const Scan& scan, Backend backend) {
+void run_end_to_end(benchmark::State& state, const Scan& scan, Backend backend,
+                    const NormalParams& np = {}) {
   const Exec exec{backend, 2};
   double mesh_s = 0, normals_s = 0, grow_s = 0, expand_s = 0, other_s = 0;
   int segments = 0;
   {  // check the result before timing
     const Mesh m = build_mesh(exec, scan);
-    const Segmentation seg = segment_cupec(exec, scan, m, estimate_normals(exec, scan, m));
+    const Segmentation seg = segment_cupec(exec, scan, m, estimate_normals(exec, scan, m, np));
     if (seg.segment_count() < 5) state.SkipWithError("too few segments");
   }
   using clock = std::chrono::steady_clock;
@@ -82,7 +42,7 @@ void run_end_to_end(benchmark::State& state, const Scan& scan, Backend backend) 
     const auto t0 = clock::now();
     const Mesh mesh = build_mesh(exec, scan);
     const auto t1 = clock::now();
-    const Normals normals = estimate_normals(exec, scan, mesh);
+    const Normals normals = estimate_normals(exec, scan, mesh, np);
     const auto t2 = clock::now();
     const Segmentation seg = segment_cupec(exec, scan, mesh, normals);
     benchmark::DoNotOptimize(seg.label.data());
@@ -105,14 +65,26 @@ void run_end_to_end(benchmark::State& state, const Scan& scan, Backend backend) 
   state.counters["pts/s"] = benchmark::Counter(n, benchmark::Counter::kIsRate);
 }
 
-void BM_CupecRoom181x361(benchmark::State& state) {
-  static const Scan scan = room_scan();
+void BM_CupecOffice181x361(benchmark::State& state) {
+  static const Scan scan = office_scan();
   run_end_to_end(state, scan, static_cast<Backend>(state.range(0)));
 }
-BENCHMARK(BM_CupecRoom181x361)
+BENCHMARK(BM_CupecOffice181x361)
     ->Arg(static_cast<int>(Backend::Tbb))
     ->Arg(static_cast<int>(Backend::OpenMP))
     ->Arg(static_cast<int>(Backend::Serial))
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+/// The same with triangle normals instead of PCA 5 x 5 (docs/cupec.md: accuracy of both).
+void BM_CupecOffice181x361TriangleNormals(benchmark::State& state) {
+  static const Scan scan = office_scan();
+  NormalParams np;
+  np.method = NormalMethod::Triangle;
+  run_end_to_end(state, scan, static_cast<Backend>(state.range(0)), np);
+}
+BENCHMARK(BM_CupecOffice181x361TriangleNormals)
+    ->Arg(static_cast<int>(Backend::Tbb))
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
