@@ -56,6 +56,10 @@ void run_batch_command(const BatchArgs& a, const CLI::App& sub) {
   config.out_dir = a.out;
   config.exec = a.exec;
   config.jobs = a.jobs ? *a.jobs : thread_count(Exec{Backend::Tbb, a.exec.threads});
+  // With several scans in flight, scan-level parallelism with serial kernels is the default:
+  // measured faster than the kernels' TBB loops in the shared arena (tools/bench_batch.sh,
+  // docs/batch.md). An explicit --backend is kept.
+  if (sub.count("--backend") == 0 && config.jobs > 1) config.exec.backend = Backend::Serial;
   config.resume = a.resume;
   config.shard = shard;
   config.options = a.options;
@@ -71,7 +75,7 @@ void run_batch_command(const BatchArgs& a, const CLI::App& sub) {
                                  " inputs)").c_str()
                               : "",
               a.map ? "dual maps" : "segments", method.name.c_str(), config.jobs,
-              backend_name(a.exec.backend), thread_count(Exec{Backend::Tbb, a.exec.threads}),
+              backend_name(config.exec.backend), thread_count(Exec{Backend::Tbb, a.exec.threads}),
               a.out.c_str());
   std::fflush(stdout);
   config.stop_reason = [&interrupt] { return batch::signal_name(interrupt.signal_number()); };
@@ -119,6 +123,10 @@ void add_batch_command(CLI::App& app) {
                   "I/N: process only every N-th input (sorted order) starting at 0-based I")
       ->capture_default_str();
   add_exec_options(sub, a->exec);
+  sub->get_option("--backend")
+      ->description("Kernel back-end: serial, tbb, openmp or vulkan (default: tbb with -j 1, "
+                    "serial with -j > 1: scan-level parallelism, see docs/batch.md)")
+      ->default_str("");
   sub->callback([a, sub] { run_batch_command(*a, *sub); });
 }
 
