@@ -5,6 +5,9 @@
 // per call) takes its threads from the same capped pool, so scan-level and kernel-level
 // parallelism share T threads instead of multiplying. OpenMP teams are not part of TBB's pool,
 // so with --backend openmp each scan's kernels get max(1, T / jobs) threads.
+// Stopping (config.stop, raised by SIGINT/SIGTERM): stage 1 takes no new input; stages 2-4 drop
+// a scan that has not begun writing (status interrupted; it has no temporary yet); a scan
+// already writing completes and is published, so no half-written folder is ever left.
 #include "host/batch/run_batch.hpp"
 
 #include <tbb/global_control.h>
