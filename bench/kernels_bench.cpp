@@ -177,6 +177,14 @@ const std::vector<Kernel>& kernels() {
          const Mesh m = build_mesh(e, b.scan);
          return keep(estimate_normals(e, b.scan, m, method(NormalMethod::Triangle)), want);
        }},
+      {"mesh+normals_triangle_fused", 12, [](const Exec& e, const BenchScene& b, bool want) {
+         // One pass (build_mesh_and_normals) into objects reused across calls, as a pipeline
+         // processing scan after scan would.
+         static Mesh m;
+         static Normals n;
+         build_mesh_and_normals(e, b.scan, MeshParams{}, m, n);
+         return keep(n, want);
+       }},
       {"mesh+normals_pca5", 12, [](const Exec& e, const BenchScene& b, bool want) {
          const Mesh m = build_mesh(e, b.scan);
          return keep(estimate_normals(e, b.scan, m, method(NormalMethod::Pca)), want);

@@ -17,3 +17,7 @@ if(DUALMAP_WITH_VULKAN)
                         ${CMAKE_DL_LIBS})
 endif()
 dualmap_target_options(dualmap_kernels)
+# The kernels never read errno nor FP exception flags: sqrt becomes one instruction and
+# branch-free selects may evaluate both sides, so the row loops vectorize
+# (kernels/mesh_rows.cpp). Results are unchanged (same IEEE operations, rounding untouched).
+target_compile_options(dualmap_kernels PRIVATE -fno-math-errno -fno-trapping-math)

@@ -27,7 +27,7 @@ inline vec3 cross(vec3 a, vec3 b) {
 inline float length(vec3 a) { return std::sqrt(dot(a, a)); }
 /// GLSL: !any(isnan(p)) && !any(isinf(p)).
 inline bool all_finite(vec3 p) {
-  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+  return std::isfinite(p.x) & std::isfinite(p.y) & std::isfinite(p.z);  // GLSL: &&
 }
 /// GLSL: uintBitsToFloat(0x7fc00000u).
 inline float nan_value() { return std::numeric_limits<float>::quiet_NaN(); }

@@ -8,7 +8,7 @@
 #if DUALMAP_HAVE_VULKAN
 #include "kernels/vulkan/kernels.hpp"
 #endif
-#include "kernels/mesh_element.hpp"
+#include "kernels/mesh_rows.hpp"
 
 namespace dualmap {
 
@@ -34,12 +34,16 @@ gpu::MeshParamsGpu mesh_params_gpu(const Scan& scan, const MeshParams& params) {
   return p;
 }
 
-Mesh build_mesh(const Exec& exec, const Scan& scan, const MeshParams& params) {
+void check_mesh_inputs(const Scan& scan, const MeshParams& params) {
   detail::check_scan_xyz(scan);
   if (!(params.max_edge >= 0.0f) || !(params.max_edge_rel >= 0.0f) ||
       !std::isfinite(params.max_edge) || !std::isfinite(params.max_edge_rel) ||
       !(params.min_cos_view >= 0.0f && params.min_cos_view <= 1.0f))
     throw Error("mesh", "parameters need max_edge >= 0, max_edge_rel >= 0, 0 <= min_cos_view <= 1");
+}
+
+Mesh build_mesh(const Exec& exec, const Scan& scan, const MeshParams& params) {
+  check_mesh_inputs(scan, params);
 #if DUALMAP_HAVE_VULKAN
   if (exec.backend == Backend::Vulkan)
     return vulkan::build_mesh(scan, mesh_params_gpu(scan, params));
@@ -48,17 +52,13 @@ Mesh build_mesh(const Exec& exec, const Scan& scan, const MeshParams& params) {
   Mesh mesh;
   mesh.rows = scan.rows;
   mesh.cols = scan.cols;
-  mesh.tri.assign(scan.size(), 0);
-  mesh.nbr.assign(scan.size(), 0);
-  const gpu::MeshParamsGpu prm = mesh_params_gpu(scan, params);
-  const float* xyz = scan.xyz.data();
-  uint8_t* tri = mesh.tri.data();
-  detail::for_each_cell(exec, scan.rows, scan.cols, [&](gpu::uint r, gpu::uint c, size_t i) {
-    tri[i] = static_cast<uint8_t>(gpu::mesh_cell_flags(xyz, r, c, prm));
-  });
-  uint8_t* nbr = mesh.nbr.data();
-  detail::for_each_cell(exec, scan.rows, scan.cols, [&](gpu::uint r, gpu::uint c, size_t i) {
-    nbr[i] = static_cast<uint8_t>(gpu::mesh_vertex_nbr(tri, r, c, prm));
+  mesh.tri.resize(scan.size());
+  mesh.nbr.resize(scan.size());
+  detail::RowKernelArgs a = detail::row_kernel_args(scan, mesh_params_gpu(scan, params));
+  a.tri = mesh.tri.data();
+  a.nbr = mesh.nbr.data();
+  detail::for_each_row_block(exec, scan.rows, scan.cols, [&](int r0, int r1) {
+    detail::run_row_block(detail::RowMode::Mesh, a, r0, r1);
   });
   return mesh;
 }

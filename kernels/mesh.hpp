@@ -54,6 +54,9 @@ Eigen::Vector3f sensor_origin(const Scan& scan);
 /// Defaults and why they suit SICK LMS 200 and Kinect-class scans: docs/kernels.md.
 Mesh build_mesh(const Exec& exec, const Scan& scan, const MeshParams& params = {});
 
+/// The argument checks of build_mesh: throws dualmap::Error as it does.
+void check_mesh_inputs(const Scan& scan, const MeshParams& params);
+
 /// The GPU/element-function form of (scan geometry, params); used by the Vulkan dispatch.
 gpu::MeshParamsGpu mesh_params_gpu(const Scan& scan, const MeshParams& params);
 

@@ -6,6 +6,7 @@
 #if DUALMAP_HAVE_VULKAN
 #include "kernels/vulkan/kernels.hpp"
 #endif
+#include "kernels/mesh_rows.hpp"
 #include "kernels/normals_element.hpp"
 
 namespace dualmap {
@@ -42,8 +43,19 @@ Normals estimate_normals(const Exec& exec, const Scan& scan, const Mesh& mesh,
 #endif
   detail::check_cpu_backend(exec, "normals");
   Normals out;
-  out.n.assign(3 * scan.size(), 0.0f);
-  out.planarity.assign(scan.size(), 0.0f);
+  out.n.resize(3 * scan.size());
+  out.planarity.resize(scan.size());
+  if (params.method == NormalMethod::Triangle) {
+    // Row loops: each triangle's weight once per cell (kernels/mesh_rows.hpp).
+    detail::RowKernelArgs a = detail::row_kernel_args(scan, mesh_params_gpu(scan, MeshParams{}));
+    a.tri = const_cast<uint8_t*>(mesh.tri.data());  // read only in NormalsFromMesh
+    a.normal = out.n.data();
+    a.planarity = out.planarity.data();
+    detail::for_each_row_block(exec, scan.rows, scan.cols, [&](int r0, int r1) {
+      detail::run_row_block(detail::RowMode::NormalsFromMesh, a, r0, r1);
+    });
+    return out;
+  }
   const gpu::NormalParamsGpu prm = normal_params_gpu(scan, params);
   const float* xyz = scan.xyz.data();
   const uint8_t* tri = mesh.tri.data();
@@ -55,6 +67,46 @@ Normals estimate_normals(const Exec& exec, const Scan& scan, const Mesh& mesh,
     gpu::normal_at(xyz, tri, nbr, r, c, prm, ni, planarity[i]);
     gpu::store_point(n, static_cast<gpu::uint>(i), ni);
   });
+  return out;
+}
+
+}  // namespace dualmap
+
+namespace dualmap {
+
+void build_mesh_and_normals(const Exec& exec, const Scan& scan, const MeshParams& params,
+                            Mesh& mesh, Normals& normals) {
+#if DUALMAP_HAVE_VULKAN
+  if (exec.backend == Backend::Vulkan) {
+    mesh = build_mesh(exec, scan, params);
+    NormalParams np;
+    np.method = NormalMethod::Triangle;
+    normals = estimate_normals(exec, scan, mesh, np);
+    return;
+  }
+#endif
+  check_mesh_inputs(scan, params);
+  detail::check_cpu_backend(exec, "mesh");
+  mesh.rows = scan.rows;
+  mesh.cols = scan.cols;
+  mesh.tri.resize(scan.size());
+  mesh.nbr.resize(scan.size());
+  normals.n.resize(3 * scan.size());
+  normals.planarity.resize(scan.size());
+  detail::RowKernelArgs a = detail::row_kernel_args(scan, mesh_params_gpu(scan, params));
+  a.tri = mesh.tri.data();
+  a.nbr = mesh.nbr.data();
+  a.normal = normals.n.data();
+  a.planarity = normals.planarity.data();
+  detail::for_each_row_block(exec, scan.rows, scan.cols, [&](int r0, int r1) {
+    detail::run_row_block(detail::RowMode::MeshAndNormals, a, r0, r1);
+  });
+}
+
+MeshAndNormals build_mesh_and_normals(const Exec& exec, const Scan& scan,
+                                      const MeshParams& params) {
+  MeshAndNormals out;
+  build_mesh_and_normals(exec, scan, params, out.mesh, out.normals);
   return out;
 }
 

@@ -38,6 +38,21 @@ struct Normals {
 Normals estimate_normals(const Exec& exec, const Scan& scan, const Mesh& mesh,
                          const NormalParams& params = {});
 
+/// build_mesh and estimate_normals with the Triangle method in one pass over the grid (each
+/// triangle's cross product serves both the mesh's viewing-angle test and the normals).
+/// Same results as the two calls, bit for bit; throws as they do.
+struct MeshAndNormals {
+  Mesh mesh;
+  Normals normals;
+};
+MeshAndNormals build_mesh_and_normals(const Exec& exec, const Scan& scan,
+                                      const MeshParams& params = {});
+
+/// The same into existing objects: their storage is reused (no allocation when a previous
+/// scan had the same size), for pipelines that process scan after scan.
+void build_mesh_and_normals(const Exec& exec, const Scan& scan, const MeshParams& params,
+                            Mesh& mesh, Normals& normals);
+
 /// The GPU/element-function form of (scan geometry, params); used by the Vulkan dispatch.
 gpu::NormalParamsGpu normal_params_gpu(const Scan& scan, const NormalParams& params);
 

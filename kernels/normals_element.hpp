@@ -25,41 +25,88 @@ inline vec3 orient_toward(vec3 n, vec3 p, vec3 origin) {
   return dot(n, origin - p) < 0.0f ? -n : n;
 }
 
+/// One triangle's share of the Triangle-method sums at a vertex: its cross product t
+/// (twice the area times the unit normal) and unit normal t / |t| when it is valid (flag set)
+/// and |t| > 0, zeros otherwise; count 1 or 0. Adding zeros leaves the sums bit-identical to
+/// skipping the triangle (the sums start at +0 and never become -0).
+struct TriangleWeight {
+  vec3 t;
+  vec3 unit;
+  float count;
+};
+
+inline TriangleWeight triangle_weight(vec3 t, bool valid) {
+  const float len = length(t);
+  const bool ok = valid && len > 0.0f;
+  const vec3 unit = t * (1.0f / len);
+  const vec3 zero = {0.0f, 0.0f, 0.0f};
+  TriangleWeight w;
+  w.t = ok ? t : zero;
+  w.unit = ok ? unit : zero;
+  w.count = ok ? 1.0f : 0.0f;
+  return w;
+}
+
+/// The sums of the Triangle method, accumulated in a fixed order.
+struct TriangleSums {
+  vec3 sum;
+  vec3 sum_unit;
+  float count;
+};
+
+inline TriangleSums triangle_sums_zero() {
+  TriangleSums s;
+  s.sum = {0.0f, 0.0f, 0.0f};
+  s.sum_unit = {0.0f, 0.0f, 0.0f};
+  s.count = 0.0f;
+  return s;
+}
+
+inline TriangleSums triangle_sums_add(TriangleSums s, TriangleWeight w) {
+  s.sum = s.sum + w.t;
+  s.sum_unit = s.sum_unit + w.unit;
+  s.count = s.count + w.count;
+  return s;
+}
+
+/// Triangle-method normal of vertex p from its sums: normalised sum oriented toward the
+/// sensor, planarity = 1 - |mean of the incident unit normals| (0 on a plane). An invalid
+/// vertex (valid_p false), no valid incident triangle or a zero sum: n and planarity NaN.
+inline void normal_from_sums(TriangleSums s, vec3 p, bool valid_p, vec3 origin, vec3& n_out,
+                             float& planarity_out) {
+  const float len = length(s.sum);
+  const bool ok = valid_p & (s.count > 0.0f) & (len > 0.0f);  // GLSL: && (mesh_element.hpp)
+  const vec3 n = orient_toward(s.sum * (1.0f / len), p, origin);
+  const float pl = 1.0f - length(s.sum_unit) / s.count;
+  const vec3 nan3 = {nan_value(), nan_value(), nan_value()};
+  n_out = ok ? n : nan3;
+  planarity_out = ok ? pl : nan_value();
+}
+
 /// Triangle method at vertex (r, c): normalised sum of the area-weighted normals of the up to
-/// six valid incident triangles (cells (r,c) both, (r,c-1) upper, (r-1,c) lower, (r-1,c-1)
-/// both), oriented toward the sensor. planarity = 1 - |mean of the incident unit normals|
-/// (0 on a plane). No valid incident triangle: n and planarity NaN.
+/// six valid incident triangles, in this order: cells (r,c) upper and lower, (r,c-1) upper,
+/// (r-1,c) lower, (r-1,c-1) upper and lower (triangle_weight, normal_from_sums). Cells in the
+/// last row or column never count. The CPU loops (kernels/mesh_rows.hpp) compute each
+/// triangle's weight once per cell and add the same six in the same order.
 inline void normal_triangle(const float* xyz, const uint8_t* tri, uint r, uint c,
                             NormalParamsGpu prm, vec3& n_out, float& planarity_out) {
   const uint cols = prm.cols;
-  vec3 sum = {0.0f, 0.0f, 0.0f};
-  vec3 sum_unit = {0.0f, 0.0f, 0.0f};
-  float count = 0.0f;
   // (cell row, cell col, triangle) of the six triangles that may contain (r, c).
   const int cell_dr[6] = {0, 0, 0, -1, -1, -1};
   const int cell_dc[6] = {0, 0, -1, 0, -1, -1};
   const uint cell_tri[6] = {kMeshTriUpper, kMeshTriLower, kMeshTriUpper, kMeshTriLower,
                             kMeshTriUpper, kMeshTriLower};
+  TriangleSums s = triangle_sums_zero();
   for (int k = 0; k < 6; ++k) {
     const int cr = int(r) + cell_dr[k], cc = int(c) + cell_dc[k];
-    if (cr < 0 || cc < 0) continue;
-    if ((uint(tri[uint(cr) * cols + uint(cc)]) & cell_tri[k]) == 0u) continue;
+    if (cr < 0 || cc < 0 || uint(cr) + 1u >= prm.rows || uint(cc) + 1u >= cols) continue;
+    const bool valid = (uint(tri[uint(cr) * cols + uint(cc)]) & cell_tri[k]) != 0u;
     const vec3 t = cell_triangle_cross(xyz, cols, uint(cr), uint(cc), cell_tri[k] == kMeshTriUpper);
-    const float len = length(t);
-    if (!(len > 0.0f)) continue;
-    sum = sum + t;
-    sum_unit = sum_unit + t * (1.0f / len);
-    count = count + 1.0f;
-  }
-  const float len = length(sum);
-  if (!(count > 0.0f) || !(len > 0.0f)) {
-    n_out = {nan_value(), nan_value(), nan_value()};
-    planarity_out = nan_value();
-    return;
+    s = triangle_sums_add(s, triangle_weight(t, valid));
   }
   const vec3 p = load_point(xyz, r * cols + c);
-  n_out = orient_toward(sum * (1.0f / len), p, vec3{prm.origin_x, prm.origin_y, prm.origin_z});
-  planarity_out = 1.0f - length(sum_unit) / count;
+  normal_from_sums(s, p, all_finite(p), vec3{prm.origin_x, prm.origin_y, prm.origin_z}, n_out,
+                   planarity_out);
 }
 
 /// PCA method at vertex (r, c): the window x window cells centred on it, restricted to the

@@ -1,6 +1,7 @@
 #version 450
 // Kernel "mesh", pass 1: triangle flags per cell. GLSL twin of mesh_edge_limit,
-// mesh_triangle_ok and mesh_cell_flags in kernels/mesh_element.hpp (line by line).
+// mesh_vertex_limit, min_of, mesh_edge_ok, mesh_view_ok, mesh_cell_eval and mesh_cell_flags in
+// kernels/mesh_element.hpp (line by line; squared edge lengths against squared limits).
 // The uint8_t flags of Mesh::tri are packed 4 per uint (byte k of word i = cell 4i+k, little
 // endian as the host vector), so one invocation computes 4 consecutive cells.
 #extension GL_GOOGLE_include_directive : require
@@ -24,19 +25,44 @@ float mesh_edge_limit(float rho) {
   return r;
 }
 
-bool mesh_triangle_ok(vec3 a, vec3 b, vec3 c, vec3 origin) {
-  precise vec3 va = a - origin;
+float mesh_vertex_limit(vec3 p, vec3 origin) {
+  precise float lim = mesh_edge_limit(length3(p - origin));
+  return all_finite(p) && lim >= 0.0 ? lim : -1.0;
+}
+
+float min_of(float a, float b) { return a < b ? a : b; }
+
+bool mesh_edge_ok(vec3 e, float la, float lb) {
+  const float l = min_of(la, lb);
+  precise float ee = dot3(e, e);
+  precise float ll = l * l;
+  return l >= 0.0 && ee <= ll;
+}
+
+bool mesh_view_ok(vec3 va, float ra, float inv_ra, vec3 n) {
+  precise float dv = dot3(va, n) * inv_ra;
+  precise float nn = dot3(n, n);
+  precise float mc = prm.min_cos_view * prm.min_cos_view;
+  precise float lhs = dv * dv;
+  precise float rhs = mc * nn;
+  return nn > 0.0 && ra > 0.0 && lhs >= rhs;
+}
+
+uint mesh_cell_eval(vec3 p00, vec3 p01, vec3 p10, vec3 p11, float l00, float l01, float l10,
+                    float l11, vec3 origin) {
+  const vec3 e_top = p01 - p00, e_diag = p11 - p00, e_left = p10 - p00;
+  const vec3 e_right = p11 - p01, e_bottom = p11 - p10;
+  const vec3 n_up = cross3(e_top, e_diag);
+  const vec3 n_lo = cross3(e_diag, e_left);
+  const vec3 va = p00 - origin;
   precise float ra = length3(va);
-  precise float rb = length3(b - origin);
-  precise float rc = length3(c - origin);
-  if (!(length3(b - a) <= mesh_edge_limit(min(ra, rb)))) return false;
-  if (!(length3(c - a) <= mesh_edge_limit(min(ra, rc)))) return false;
-  if (!(length3(c - b) <= mesh_edge_limit(min(rb, rc)))) return false;
-  precise vec3 n = cross3(b - a, c - a);
-  precise float nn = length3(n);
-  if (!(nn > 0.0) || !(ra > 0.0)) return false;
-  precise float cos_view = abs(dot3(va, n)) / (ra * nn);
-  return cos_view >= prm.min_cos_view;
+  precise float inv_ra = 1.0 / ra;
+  const bool diag_ok = mesh_edge_ok(e_diag, l00, l11);
+  const bool up = diag_ok && mesh_edge_ok(e_top, l00, l01) && mesh_edge_ok(e_right, l01, l11) &&
+                  mesh_view_ok(va, ra, inv_ra, n_up);
+  const bool lo = diag_ok && mesh_edge_ok(e_left, l00, l10) &&
+                  mesh_edge_ok(e_bottom, l10, l11) && mesh_view_ok(va, ra, inv_ra, n_lo);
+  return (up ? kMeshTriUpper : 0u) | (lo ? kMeshTriLower : 0u);
 }
 
 uint mesh_cell_flags(uint r, uint c) {
@@ -46,11 +72,9 @@ uint mesh_cell_flags(uint r, uint c) {
   const vec3 p01 = load_point(r * prm.cols + c + 1u);
   const vec3 p10 = load_point((r + 1u) * prm.cols + c);
   const vec3 p11 = load_point((r + 1u) * prm.cols + c + 1u);
-  if (!all_finite(p00) || !all_finite(p11)) return 0u;
-  uint flags = 0u;
-  if (all_finite(p01) && mesh_triangle_ok(p00, p01, p11, origin)) flags |= kMeshTriUpper;
-  if (all_finite(p10) && mesh_triangle_ok(p00, p10, p11, origin)) flags |= kMeshTriLower;
-  return flags;
+  return mesh_cell_eval(p00, p01, p10, p11, mesh_vertex_limit(p00, origin),
+                        mesh_vertex_limit(p01, origin), mesh_vertex_limit(p10, origin),
+                        mesh_vertex_limit(p11, origin), origin);
 }
 
 void main() {

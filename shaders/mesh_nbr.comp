@@ -1,6 +1,6 @@
 #version 450
 // Kernel "mesh", pass 2: neighbour bits per vertex from the cell flags of pass 1 (mesh.comp).
-// GLSL twin of mesh_vertex_nbr in kernels/mesh_element.hpp (line by line). Flags and bits are
+// GLSL twin of mesh_nbr_bits and mesh_vertex_nbr in kernels/mesh_element.hpp (line by line). Flags and bits are
 // bytes packed 4 per uint (byte k of word i = vertex 4i+k); one invocation does 4 vertices.
 #extension GL_GOOGLE_include_directive : require
 #include "shared.h"
@@ -16,19 +16,22 @@ const uint kMeshTriLower = 2u;
 
 uint tri_at(uint i) { return (tri_words[i >> 2u] >> ((i & 3u) * 8u)) & 0xffu; }
 
+uint mesh_nbr_bits(uint t_here, uint t_up, uint t_left, uint t_diag) {
+  const uint b0 = ((t_here & kMeshTriUpper) | (t_up & kMeshTriLower)) != 0u ? 1u : 0u;    // (0,+1)
+  const uint b1 = t_here != 0u ? 2u : 0u;                                                 // (+1,+1)
+  const uint b2 = ((t_here & kMeshTriLower) | (t_left & kMeshTriUpper)) != 0u ? 4u : 0u;  // (+1,0)
+  const uint b3 = ((t_left & kMeshTriUpper) | (t_diag & kMeshTriLower)) != 0u ? 8u : 0u;  // (0,-1)
+  const uint b4 = t_diag != 0u ? 16u : 0u;                                                // (-1,-1)
+  const uint b5 = ((t_up & kMeshTriLower) | (t_diag & kMeshTriUpper)) != 0u ? 32u : 0u;   // (-1,0)
+  return b0 | b1 | b2 | b3 | b4 | b5;
+}
+
 uint mesh_vertex_nbr(uint r, uint c) {
   const uint t_here = tri_at(r * prm.cols + c);                                 // cell (r, c)
   const uint t_up = r > 0u ? tri_at((r - 1u) * prm.cols + c) : 0u;              // cell (r-1, c)
   const uint t_left = c > 0u ? tri_at(r * prm.cols + c - 1u) : 0u;              // cell (r, c-1)
   const uint t_diag = (r > 0u && c > 0u) ? tri_at((r - 1u) * prm.cols + c - 1u) : 0u;
-  uint bits = 0u;
-  if (((t_here & kMeshTriUpper) | (t_up & kMeshTriLower)) != 0u) bits |= 1u;    // (0, +1)
-  if (t_here != 0u) bits |= 2u;                                                  // (+1, +1)
-  if (((t_here & kMeshTriLower) | (t_left & kMeshTriUpper)) != 0u) bits |= 4u;   // (+1, 0)
-  if (((t_left & kMeshTriUpper) | (t_diag & kMeshTriLower)) != 0u) bits |= 8u;   // (0, -1)
-  if (t_diag != 0u) bits |= 16u;                                                 // (-1, -1)
-  if (((t_up & kMeshTriLower) | (t_diag & kMeshTriUpper)) != 0u) bits |= 32u;    // (-1, 0)
-  return bits;
+  return mesh_nbr_bits(t_here, t_up, t_left, t_diag);
 }
 
 void main() {

@@ -1,0 +1,55 @@
+#include "kernels/grid_loop.hpp"
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <map>
+#include <memory>
+#include <mutex>
+
+namespace dualmap::detail {
+namespace {
+
+/// One TBB arena per thread count, created on first use and kept (creating an arena per call
+/// costs more than a small kernel).
+tbb::task_arena& arena_for(int threads) {
+  static std::mutex mutex;
+  static std::map<int, std::unique_ptr<tbb::task_arena>> arenas;
+  std::lock_guard<std::mutex> lock(mutex);
+  std::unique_ptr<tbb::task_arena>& a = arenas[threads];
+  if (!a) a = std::make_unique<tbb::task_arena>(threads);
+  return *a;
+}
+
+}  // namespace
+
+int rows_per_block(const Exec& exec, int rows, int cols) {
+  const int threads = thread_count(exec);
+  if (exec.backend == Backend::Serial || threads == 1) return rows;
+  const long long min_points = 16384;
+  const int min_rows = static_cast<int>((min_points + cols - 1) / cols);
+  const int by_threads = (rows + 4 * threads - 1) / (4 * threads);
+  const int per = by_threads > min_rows ? by_threads : min_rows;
+  return per < 1 ? 1 : per;
+}
+
+void run_blocks(const Exec& exec, int blocks, void (*body)(void*, int), void* ctx) {
+  if (blocks <= 0) return;
+  const int threads = thread_count(exec);
+  if (blocks == 1 || exec.backend == Backend::Serial || threads == 1) {
+    for (int b = 0; b < blocks; ++b) body(ctx, b);
+  } else if (exec.backend == Backend::OpenMP) {
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
+    for (int b = 0; b < blocks; ++b) body(ctx, b);
+  } else {
+    arena_for(threads).execute([&] {
+      tbb::parallel_for(tbb::blocked_range<int>(0, blocks, 1),
+                        [&](const tbb::blocked_range<int>& r) {
+                          for (int b = r.begin(); b < r.end(); ++b) body(ctx, b);
+                        },
+                        tbb::simple_partitioner());
+    });
+  }
+}
+
+}  // namespace dualmap::detail
