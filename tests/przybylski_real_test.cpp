@@ -6,6 +6,7 @@
 #include <chrono>
 #include <filesystem>
 
+#include "planes_ply_check.hpp"
 #include "host/io/ply.hpp"
 #include "host/io/scan_io.hpp"
 #include "host/seg/przybylski/przybylski.hpp"
@@ -42,18 +43,12 @@ TEST_P(PrzybylskiReal, RunsThroughAllStagesAndWritesAValidPly) {
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     const SurfaceDistance d = distance_to_planar_mesh(mesh, seg, xyz, pm, 0.05);
     std::cout << "  " << simplify_mode_name(mode) << ": " << before << " -> "
-              << pm.triangle_count() << " triangles, Hausdorff max " << d.max << " m, " << ms
+              << pm.triangle_count() << " triangles, Hausdorff max " << d.max << " m ("
+              << d.flat << " vertices on flat triangles only), " << ms
               << " ms (not a bar: printed for docs/przybylski.md)\n";
     EXPECT_LT(pm.triangle_count(), before);
     EXPECT_LE(d.max, 0.05);
-    const std::string out = (std::filesystem::temp_directory_path() /
-                             ("dualmap_planes_" + GetParam() + ".ply")).string();
-    write_planes_ply(out, pm);
-    const PlyMesh back = read_ply(out);
-    EXPECT_EQ(back.vertices, pm.xyz);
-    EXPECT_EQ(back.faces, pm.tri);
-    EXPECT_EQ(back.face_segment, pm.segment);
-    std::filesystem::remove(out);
+    expect_valid_planes_ply(pm, GetParam() + "_" + simplify_mode_name(mode));
   }
 }
 

@@ -2,8 +2,10 @@
 // simplification (stages 6-7) on room and office, both modes.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <memory>
 
+#include "planes_ply_check.hpp"
 #include "host/eval/segcomp.hpp"
 #include "host/seg/przybylski/przybylski.hpp"
 #include "host/sim/builtin_scenes.hpp"
@@ -87,7 +89,7 @@ TEST_P(PrzybylskiSimplify, FewerTrianglesAndEveryPlanarVertexWithinSigmaP) {
   std::cout << c.scene << " " << simplify_mode_name(c.mode) << ": " << before << " -> "
             << pm.triangle_count() << " triangles (" << 100 * reduction
             << " % fewer), Hausdorff max " << d.max << " m mean " << d.mean << " m over "
-            << d.points << " vertices\n";
+            << d.points << " vertices (" << d.flat << " on flat triangles only)\n";
   EXPECT_GE(reduction, c.min_reduction);
   EXPECT_LE(d.max, sp.sigma_p);
   // The segments are simplified in parallel: the same mesh on every back-end.
@@ -96,6 +98,50 @@ TEST_P(PrzybylskiSimplify, FewerTrianglesAndEveryPlanarVertexWithinSigmaP) {
     EXPECT_EQ(other.xyz, pm.xyz) << backend_name(exec.backend);
     EXPECT_EQ(other.tri, pm.tri) << backend_name(exec.backend);
     EXPECT_EQ(other.segment, pm.segment) << backend_name(exec.backend);
+  }
+}
+
+double faces_area(const std::vector<float>& xyz, const std::vector<uint32_t>& tri) {
+  double a = 0;
+  for (size_t t = 0; t + 2 < tri.size(); t += 3) {
+    auto p = [&](uint32_t v) { return Eigen::Vector3d(xyz[3 * v], xyz[3 * v + 1], xyz[3 * v + 2]); };
+    a += 0.5 * (p(tri[t + 1]) - p(tri[t])).cross(p(tri[t + 2]) - p(tri[t])).norm();
+  }
+  return a;
+}
+
+TEST(PrzybylskiSeams, OfficePlanesPlyIsValidAndTheSeamsAreClosed) {
+  const SceneRun r = segment("office", 1);
+  const std::vector<float> xyz = refine_segments(Exec{}, r.scan, r.mesh, r.seg);
+  // Oracle: the area of every scan-mesh triangle whose three vertices lie in segments, at the
+  // refined positions: the planar surface plus its seams, with no gap.
+  std::vector<uint32_t> labelled;
+  const size_t cols = static_cast<size_t>(r.mesh.cols);
+  for (int row = 0; row + 1 < r.mesh.rows; ++row)
+    for (int c = 0; c + 1 < r.mesh.cols; ++c) {
+      const size_t a = static_cast<size_t>(row) * cols + c;
+      for (uint8_t t : {kTriUpper, kTriLower}) {
+        const size_t b = t == kTriUpper ? a + 1 : a + cols, d = a + cols + 1;
+        if ((r.mesh.tri[a] & t) && r.seg.label[a] > 0 && r.seg.label[b] > 0 && r.seg.label[d] > 0)
+          labelled.insert(labelled.end(), {uint32_t(a), uint32_t(b), uint32_t(d)});
+      }
+    }
+  const double full = faces_area(xyz, labelled);
+  for (SimplifyMode mode : {SimplifyMode::None, SimplifyMode::Squares, SimplifyMode::Polygon}) {
+    const PlanarMesh pm = simplify_planes(r.mesh, r.seg, xyz, mode);
+    EXPECT_GT(pm.seam_count(), 0u);
+    expect_valid_planes_ply(pm, std::string("office_") + simplify_mode_name(mode));
+    const double planar = faces_area(pm.xyz, pm.tri), seams = faces_area(pm.xyz, pm.seam_tri);
+    std::cout << simplify_mode_name(mode) << ": " << pm.seam_count() << " seam triangles, area "
+              << planar << " + " << seams << " m^2 of " << full << "\n";
+    // Planar triangles and seams together cover the labelled surface; the flat seams left out
+    // (height < 0.1 mm) hold almost no area. Polygon mode's simplified boundaries may overlap
+    // or fall short of the seams by up to sigma_p, so it gets a looser bound.
+    const double slack = mode == SimplifyMode::Polygon ? 0.01 : 1e-4;
+    EXPECT_NEAR(planar + seams, full, slack * full) << simplify_mode_name(mode);
+    SimplifyParams open;
+    open.close_seams = false;
+    EXPECT_EQ(simplify_planes(r.mesh, r.seg, xyz, mode, open).seam_count(), 0u);
   }
 }
 

@@ -195,8 +195,10 @@ TEST(SimplifyPolygon, WallWithAWindowKeepsTheHoleOpen) {
   one.cols = 2;
   one.tri = {kTriUpper | kTriLower, 0, 0, 0};
   probe_seg.label = {1, 1, 1, 1};
-  std::vector<float> probe;
-  for (int k = 0; k < 4; ++k) probe.insert(probe.end(), {3.0f, 0.0f, -0.1f});
+  // A 1 cm square at the window's centre (grid order (0,0) (0,1) (1,0) (1,1)): its triangles
+  // have an area, so its corners are measured.
+  const std::vector<float> probe{3.0f, -0.005f, -0.105f, 3.0f, 0.005f, -0.105f,
+                                 3.0f, -0.005f, -0.095f, 3.0f, 0.005f, -0.095f};
   EXPECT_GT(distance_to_planar_mesh(one, probe_seg, probe, pm, 0.05).max, 0.3);
 }
 

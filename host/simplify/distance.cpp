@@ -44,24 +44,38 @@ SurfaceDistance distance_to_planar_mesh(const Mesh& mesh, const Segmentation& se
   if (seg.label.size() != n || points.size() != 3 * n)
     throw Error("simplify", "segmentation, mesh and point sizes disagree");
   const int count = seg.segment_count();
-  // Vertices that the unsimplified planar surface has.
-  std::vector<char> on_surface(n, 0);
+  // Vertices that the unsimplified planar surface has: corners of a segment triangle that
+  // has an area at `points` (height >= 1e-6 m, as MeshBuilder keeps). A vertex whose every
+  // segment triangle is flat (a one-triangle-wide spike that refinement folded onto an
+  // intersection line) bounds no surface; it is counted in `flat` and not measured.
+  std::vector<char> on_surface(n, 0), on_flat(n, 0);
+  auto has_area = [&](size_t a, size_t b, size_t c) {
+    auto p = [&](size_t g) {
+      return Eigen::Vector3d(points[3 * g], points[3 * g + 1], points[3 * g + 2]);
+    };
+    const Eigen::Vector3d pa = p(a), pb = p(b), pc = p(c);
+    const double longest = std::max({(pb - pa).norm(), (pc - pa).norm(), (pc - pb).norm()});
+    return longest > 0 && (pb - pa).cross(pc - pa).norm() / longest >= 1e-8;
+  };
   for (int r = 0; r + 1 < mesh.rows; ++r)
     for (int c = 0; c + 1 < mesh.cols; ++c) {
       const size_t a = static_cast<size_t>(r) * mesh.cols + c, cols = mesh.cols;
       const int32_t k = seg.label[a];
-      if (simplify_detail::triangle_in_segment(mesh, seg.label, a, kTriUpper, k))
-        on_surface[a] = on_surface[a + 1] = on_surface[a + cols + 1] = 1;
-      if (simplify_detail::triangle_in_segment(mesh, seg.label, a, kTriLower, k))
-        on_surface[a] = on_surface[a + cols] = on_surface[a + cols + 1] = 1;
+      for (uint8_t t : {kTriUpper, kTriLower}) {
+        if (!simplify_detail::triangle_in_segment(mesh, seg.label, a, t, k)) continue;
+        const size_t b = t == kTriUpper ? a + 1 : a + cols, d = a + cols + 1;
+        std::vector<char>& mark = has_area(a, b, d) ? on_surface : on_flat;
+        mark[a] = mark[b] = mark[d] = 1;
+      }
     }
+  SurfaceDistance out;
+  for (size_t i = 0; i < n; ++i) out.flat += on_flat[i] && !on_surface[i];
   std::vector<std::vector<uint32_t>> tris_of(count + 1), points_of(count + 1);
   for (size_t t = 0; t < pm.segment.size(); ++t)
     if (pm.segment[t] > 0 && pm.segment[t] <= count) tris_of[pm.segment[t]].push_back(t);
   for (size_t i = 0; i < n; ++i)
     if (on_surface[i]) points_of[seg.label[i]].push_back(static_cast<uint32_t>(i));
   auto vtx = [&](uint32_t v) { return V3(pm.xyz[3 * v], pm.xyz[3 * v + 1], pm.xyz[3 * v + 2]); };
-  SurfaceDistance out;
   double sum = 0;
   for (int k = 1; k <= count; ++k) {
     if (points_of[k].empty()) continue;

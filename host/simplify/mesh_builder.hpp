@@ -3,6 +3,7 @@
 // vertices (fan centres) are appended; every triangle is oriented counter-clockwise about its
 // segment's plane normal.
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -32,18 +33,30 @@ class MeshBuilder {
     add_triangle(grid_vertex(a), grid_vertex(b), grid_vertex(c), segment);
   }
   /// Adds output vertices a, b, c as a triangle of `segment`, flipped if needed so that its
-  /// normal agrees with the segment plane's.
+  /// normal agrees with the segment plane's. A degenerate triangle (height below
+  /// kMinHeight: refinement moved all three corners onto one intersection line, or the ear
+  /// clipper cut a flat ear) covers no area and is left out.
   void add_triangle(uint32_t a, uint32_t b, uint32_t c, int32_t segment) {
     const Eigen::Vector3d pa = at(a), pb = at(b), pc = at(c);
     const Eigen::Vector3d nrm = (pb - pa).cross(pc - pa);
+    const double longest = std::max({(pb - pa).norm(), (pc - pa).norm(), (pc - pb).norm()});
+    if (!(longest > 0) || !(nrm.norm() / longest >= kMinHeight)) return;
     if (nrm.dot(seg_.planes[segment - 1].n) < 0) std::swap(b, c);
     out_.tri.insert(out_.tri.end(), {a, b, c});
     out_.segment.push_back(segment);
+  }
+  /// Adds grid vertices a, b, c as a seam triangle, facing the scan-frame origin (the sensor).
+  void add_seam_triangle(size_t a, size_t b, size_t c) {
+    uint32_t va = grid_vertex(a), vb = grid_vertex(b), vc = grid_vertex(c);
+    const Eigen::Vector3d pa = at(va), pb = at(vb), pc = at(vc);
+    if ((pb - pa).cross(pc - pa).dot(pa + pb + pc) > 0) std::swap(vb, vc);
+    out_.seam_tri.insert(out_.seam_tri.end(), {va, vb, vc});
   }
   PlanarMesh take() { return std::move(out_); }
 
  private:
   static constexpr uint32_t kNone = 0xffffffffu;
+  static constexpr double kMinHeight = 1e-8;  ///< metres
   Eigen::Vector3d at(uint32_t v) const {
     return {out_.xyz[3 * v], out_.xyz[3 * v + 1], out_.xyz[3 * v + 2]};
   }
@@ -52,5 +65,10 @@ class MeshBuilder {
   std::vector<uint32_t> index_;
   PlanarMesh out_;
 };
+
+/// Adds the seam triangles of `seg` over `mesh` (positions `xyz`, as the builder's) that are at
+/// least params.seam_min_height high (PlanarMesh::seam_tri).
+void add_seams(MeshBuilder& out, const Mesh& mesh, const Segmentation& seg,
+               const std::vector<float>& xyz, const SimplifyParams& params);
 
 }  // namespace dualmap::simplify_detail

@@ -11,6 +11,9 @@ void write_planes_ply(const std::string& path, const PlanarMesh& pm) {
   ply.vertices = pm.xyz;
   ply.faces = pm.tri;
   ply.face_segment = pm.segment;
+  // Seam triangles after the planar ones, segment id 0.
+  ply.faces.insert(ply.faces.end(), pm.seam_tri.begin(), pm.seam_tri.end());
+  ply.face_segment.resize(ply.faces.size() / 3, 0);
   // Every vertex belongs to the triangles of one segment (MeshBuilder never shares a vertex
   // between segments), so a per-vertex colour is the segment's colour.
   ply.colours.assign(pm.xyz.size(), 128);

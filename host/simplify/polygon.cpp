@@ -181,7 +181,8 @@ void segment_triangles(const Mesh& mesh, const Segmentation& seg, const std::vec
     const Loop outer_full = to_loop(loops[o], u);
     std::vector<Loop> holes_full;
     for (size_t h : holes_of[o]) holes_full.push_back(to_loop(loops[h], u));
-    // Simplify within sigma_p; halve the tolerance while simplified loops cross.
+    // Simplify within sigma_p; halve the tolerance while simplified loops cross or the outer
+    // loop lost half its area.
     Loop outer;
     std::vector<Loop> holes;
     for (double tol = params.sigma_p;; tol *= 0.5) {
@@ -195,13 +196,50 @@ void segment_triangles(const Mesh& mesh, const Segmentation& seg, const std::vec
       }
       std::vector<const Loop*> all{&outer};
       for (const Loop& h : holes) all.push_back(&h);
-      if (tol == 0 || !loops_cross(all)) break;
+      // A loop simplified to a sliver (a strip narrower than sigma_p) would triangulate into
+      // flat triangles only: also a reason to halve.
+      const bool sliver =
+          std::fabs(signed_area2(outer)) < 0.5 * std::fabs(signed_area2(outer_full));
+      if (tol == 0 || (!sliver && !loops_cross(all))) break;
     }
     for (Loop& h : holes)
       if (signed_area2(h) > 0) std::reverse(h.begin(), h.end());
     if (signed_area2(outer) < 0) std::reverse(outer.begin(), outer.end());
     triangulate(outer, holes, tris);
   }
+  // A tiny or pinched piece can triangulate into flat triangles (which MeshBuilder drops) and
+  // leave part of the segment uncovered: when the triangles with an area cover less than 90 %
+  // of the segment's own grid triangles' area, the segment keeps its grid triangles instead.
+  auto area = [&](size_t a, size_t b, size_t c) {
+    const Eigen::Vector3d pa(xyz[3 * a], xyz[3 * a + 1], xyz[3 * a + 2]),
+        pb(xyz[3 * b], xyz[3 * b + 1], xyz[3 * b + 2]), pc(xyz[3 * c], xyz[3 * c + 1], xyz[3 * c + 2]);
+    const double longest = std::max({(pb - pa).norm(), (pc - pa).norm(), (pc - pb).norm()});
+    const double a2 = (pb - pa).cross(pc - pa).norm();
+    return longest > 0 && a2 / longest >= 1e-8 ? 0.5 * a2 : 0.0;
+  };
+  double covered = 0;
+  for (size_t t = 0; t + 2 < tris.size(); t += 3) covered += area(tris[t], tris[t + 1], tris[t + 2]);
+  const size_t cols = static_cast<size_t>(mesh.cols);
+  size_t r0 = SIZE_MAX, r1 = 0, c0 = SIZE_MAX, c1 = 0;
+  for (size_t i = 0; i < count; ++i) {
+    r0 = std::min(r0, e[i].from / cols), r1 = std::max(r1, e[i].from / cols);
+    c0 = std::min(c0, e[i].from % cols), c1 = std::max(c1, e[i].from % cols);
+  }
+  std::vector<size_t> grid;
+  double full = 0;
+  for (size_t r = r0; r <= r1 && r + 1 < static_cast<size_t>(mesh.rows); ++r)
+    for (size_t c = c0; c <= c1 && c + 1 < cols; ++c) {
+      const size_t a = r * cols + c;
+      if (triangle_in_segment(mesh, seg.label, a, kTriUpper, k)) {
+        grid.insert(grid.end(), {a, a + 1, a + cols + 1});
+        full += area(a, a + 1, a + cols + 1);
+      }
+      if (triangle_in_segment(mesh, seg.label, a, kTriLower, k)) {
+        grid.insert(grid.end(), {a, a + cols + 1, a + cols});
+        full += area(a, a + cols + 1, a + cols);
+      }
+    }
+  if (covered < 0.9 * full) tris = std::move(grid);
 }
 
 }  // namespace
@@ -232,6 +270,7 @@ PlanarMesh polygons(const Mesh& mesh, const Segmentation& seg, const std::vector
     for (size_t t = 0; t + 2 < tris[r].size(); t += 3)
       out.add_grid_triangle(tris[r][t], tris[r][t + 1], tris[r][t + 2], k);
   }
+  add_seams(out, mesh, seg, xyz, params);
   return out.take();
 }
 

@@ -1,6 +1,8 @@
 // Stage 7 (§4) entry point, mode "none", and the triangle count.
 #include "host/simplify/simplify.hpp"
 
+#include <Eigen/Geometry>
+#include <algorithm>
 #include <string>
 
 #include "host/core/error.hpp"
@@ -37,7 +39,8 @@ size_t planar_triangle_count(const Mesh& mesh, const std::vector<int32_t>& label
 
 namespace simplify_detail {
 
-PlanarMesh plain(const Mesh& mesh, const Segmentation& seg, const std::vector<float>& xyz) {
+PlanarMesh plain(const Mesh& mesh, const Segmentation& seg, const std::vector<float>& xyz,
+                 const SimplifyParams& params) {
   MeshBuilder out(xyz, seg);
   const size_t cols = static_cast<size_t>(mesh.cols);
   for (int r = 0; r + 1 < mesh.rows; ++r)
@@ -49,7 +52,30 @@ PlanarMesh plain(const Mesh& mesh, const Segmentation& seg, const std::vector<fl
       if (triangle_in_segment(mesh, seg.label, a, kTriLower, k))
         out.add_grid_triangle(a, a + cols + 1, a + cols, k);
     }
+  add_seams(out, mesh, seg, xyz, params);
   return out.take();
+}
+
+void add_seams(MeshBuilder& out, const Mesh& mesh, const Segmentation& seg,
+               const std::vector<float>& xyz, const SimplifyParams& params) {
+  if (!params.close_seams) return;
+  const size_t cols = static_cast<size_t>(mesh.cols);
+  auto at = [&](size_t g) { return Eigen::Vector3d(xyz[3 * g], xyz[3 * g + 1], xyz[3 * g + 2]); };
+  for (int r = 0; r + 1 < mesh.rows; ++r)
+    for (int c = 0; c + 1 < mesh.cols; ++c) {
+      const size_t a = static_cast<size_t>(r) * cols + c;
+      for (uint8_t t : {kTriUpper, kTriLower}) {
+        if (!(mesh.tri[a] & t)) continue;
+        const size_t b = t == kTriUpper ? a + 1 : a + cols, d = a + cols + 1;
+        const int32_t la = seg.label[a], lb = seg.label[b], ld = seg.label[d];
+        if (la <= 0 || lb <= 0 || ld <= 0 || (la == lb && lb == ld)) continue;
+        const Eigen::Vector3d pa = at(a), pb = at(b), pd = at(d);
+        const double area2 = (pb - pa).cross(pd - pa).norm();
+        const double longest = std::max({(pb - pa).norm(), (pd - pa).norm(), (pd - pb).norm()});
+        if (!(longest > 0) || !(area2 / longest >= params.seam_min_height)) continue;
+        out.add_seam_triangle(a, b, d);
+      }
+    }
 }
 
 }  // namespace simplify_detail
@@ -65,8 +91,8 @@ PlanarMesh simplify_planes(const Mesh& mesh, const Segmentation& seg,
       throw Error("simplify", "label " + std::to_string(l) + " has no plane");
   if (!(params.sigma_p >= 0.0f)) throw Error("simplify", "sigma_p must be >= 0");
   switch (mode) {
-    case SimplifyMode::None: return simplify_detail::plain(mesh, seg, xyz);
-    case SimplifyMode::Squares: return simplify_detail::squares(mesh, seg, xyz);
+    case SimplifyMode::None: return simplify_detail::plain(mesh, seg, xyz, params);
+    case SimplifyMode::Squares: return simplify_detail::squares(mesh, seg, xyz, params);
     case SimplifyMode::Polygon: return simplify_detail::polygons(mesh, seg, xyz, params, exec);
   }
   return {};

@@ -28,7 +28,14 @@ struct PlanarMesh {
   std::vector<uint32_t> tri;      ///< 3 vertex indices per triangle, counter-clockwise seen
                                   ///< from the side the plane normal points to
   std::vector<int32_t> segment;   ///< per triangle: its segment, 1..K
+  /// Seam triangles (3 vertex indices each, facing the sensor at the scan-frame origin): the
+  /// scan-mesh triangles whose vertices all lie in segments but not in one, where refinement
+  /// left them wider than SimplifyParams::seam_min_height. They close the gaps between
+  /// neighbouring segments (a step, a seam whose intersection line was beyond sigma_p); they
+  /// are not planar triangles and not in triangle_count().
+  std::vector<uint32_t> seam_tri;
   size_t triangle_count() const { return segment.size(); }
+  size_t seam_count() const { return seam_tri.size() / 3; }
   size_t vertex_count() const { return xyz.size() / 3; }
 };
 
@@ -37,6 +44,12 @@ struct SimplifyParams {
   /// boundary vertex is within sigma_p of the simplified boundary, in the plane). Default
   /// 0.05 m, as RefineParams::sigma_p.
   float sigma_p = 0.05f;
+  /// Add the seam triangles (PlanarMesh::seam_tri). Default on.
+  bool close_seams = true;
+  /// Seam triangles whose height (twice the area over the longest edge) is below this are flat
+  /// after refinement (both sides on the planes' intersection line) and left out: no
+  /// degenerate triangle is written. Metres. Default 1e-4 m.
+  float seam_min_height = 1e-4f;
 };
 
 /// The planar mesh of `seg` over `mesh` in the given mode. `xyz` holds the vertex positions, 3
@@ -57,12 +70,15 @@ struct SurfaceDistance {
   double max = 0.0, mean = 0.0;  ///< metres
   size_t points = 0;             ///< points measured
   size_t beyond = 0;             ///< points farther than the `limit` passed in
+  size_t flat = 0;               ///< vertices only on flat triangles (not measured, see below)
 };
 
 /// For every scan vertex incident to at least one triangle of its segment (in `mesh`, labels
 /// of `seg`), the distance from points[i] (3 floats per vertex) to the nearest triangle of the
 /// same segment in `pm`: the one-sided Hausdorff distance from the original planar surface to
 /// the simplified one. Vertices whose segment has no triangle in `pm` count as infinitely far.
+/// A triangle of the original surface counts only if it has an area at `points` (height >=
+/// 1e-6 m; the simplifier drops the others); vertices of none such are counted in `flat`.
 SurfaceDistance distance_to_planar_mesh(const Mesh& mesh, const Segmentation& seg,
                                         const std::vector<float>& points, const PlanarMesh& pm,
                                         double limit);
@@ -76,10 +92,12 @@ inline bool triangle_in_segment(const Mesh& mesh, const std::vector<int32_t>& la
   const size_t other = (t == kTriUpper) ? a + 1 : a + cols;
   return label[a] == k && label[other] == k && label[a + cols + 1] == k;
 }
-PlanarMesh squares(const Mesh& mesh, const Segmentation& seg, const std::vector<float>& xyz);
+PlanarMesh squares(const Mesh& mesh, const Segmentation& seg, const std::vector<float>& xyz,
+                   const SimplifyParams& params);
 PlanarMesh polygons(const Mesh& mesh, const Segmentation& seg, const std::vector<float>& xyz,
                     const SimplifyParams& params, const Exec& exec);
-PlanarMesh plain(const Mesh& mesh, const Segmentation& seg, const std::vector<float>& xyz);
+PlanarMesh plain(const Mesh& mesh, const Segmentation& seg, const std::vector<float>& xyz,
+                 const SimplifyParams& params);
 }  // namespace simplify_detail
 
 }  // namespace dualmap

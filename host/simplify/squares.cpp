@@ -15,7 +15,8 @@ struct Square {
 
 }  // namespace
 
-PlanarMesh squares(const Mesh& mesh, const Segmentation& seg, const std::vector<float>& xyz) {
+PlanarMesh squares(const Mesh& mesh, const Segmentation& seg, const std::vector<float>& xyz,
+                   const SimplifyParams& params) {
   const int rows = mesh.rows, cols = mesh.cols;
   MeshBuilder out(xyz, seg);
   if (rows < 2 || cols < 2) return out.take();
@@ -108,6 +109,7 @@ PlanarMesh squares(const Mesh& mesh, const Segmentation& seg, const std::vector<
       if (triangle_in_segment(mesh, seg.label, a, kTriLower, k))
         out.add_grid_triangle(a, a + cols + 1, a + cols, k);
     }
+  add_seams(out, mesh, seg, xyz, params);
   return out.take();
 }
 
