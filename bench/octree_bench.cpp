@@ -4,6 +4,7 @@
 // Before timing, our cells are checked against OctoMap's computeUpdate.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <random>
 #include <stdexcept>
 
@@ -66,15 +67,25 @@ void BM_OursInsertPoints(benchmark::State& state) {
   state.SetLabel(backend_name(exec.backend));
 }
 
-/// Random cells of the scan's bounding box: about a fifth are leaves of the carved tree.
+/// Probe keys for find: half random occupied cells of the carved tree, half random cells of the
+/// scan's box that are not in the tree (misses), shuffled.
 std::vector<uint64_t> probe_codes(size_t n) {
+  Octree tree(OctreeGrid{kRes, 16});
+  insert_rays(Exec{Backend::Serial, 1}, tree, scan_rays(), kMaxRange);
+  std::vector<uint64_t> occupied;
+  tree.for_each_leaf([&](uint64_t c, uint32_t leaf) {
+    if (tree.occupied(leaf)) occupied.push_back(c);
+  });
   std::mt19937 rng(1);
-  auto r = [&](uint32_t n) { return static_cast<uint32_t>(rng() % n); };
-  std::vector<uint64_t> codes(n);
-  for (auto& c : codes) {
-    const uint32_t key[3] = {32768 - 60 + r(120), 32768 - 50 + r(100), 32768 + r(60)};
-    c = octree_keys::morton_encode(key);
+  auto r = [&](uint32_t m) { return static_cast<uint32_t>(rng() % m); };
+  std::vector<uint64_t> codes;
+  while (codes.size() < n / 2) codes.push_back(occupied[r(static_cast<uint32_t>(occupied.size()))]);
+  while (codes.size() < n) {
+    const uint32_t key[3] = {32768 - 70 + r(240), 32768 - 60 + r(120), 32768 - 10 + r(90)};
+    const uint64_t c = octree_keys::morton_encode(key);
+    if (tree.find_code_descent(c) == Octree::kNone) codes.push_back(c);
   }
+  std::shuffle(codes.begin(), codes.end(), rng);
   return codes;
 }
 
@@ -85,6 +96,20 @@ void BM_OursFind(benchmark::State& state) {
   size_t i = 0, found = 0;
   for (auto _ : state) {
     found += tree.find_code(codes[i++ & 0xffff]) != Octree::kNone;
+  }
+  benchmark::DoNotOptimize(found);
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
+  state.counters["hit_fraction"] = 0.5;
+}
+
+/// The paper's L-step descent from the root, on the same keys.
+void BM_OursFindDescent(benchmark::State& state) {
+  Octree tree(OctreeGrid{kRes, 16});
+  insert_rays(Exec{Backend::Tbb, 2}, tree, scan_rays(), kMaxRange);
+  const auto codes = probe_codes(1 << 16);
+  size_t i = 0, found = 0;
+  for (auto _ : state) {
+    found += tree.find_code_descent(codes[i++ & 0xffff]) != Octree::kNone;
   }
   benchmark::DoNotOptimize(found);
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
@@ -167,6 +192,7 @@ BENCHMARK(BM_OursInsertFreeSpace)
 BENCHMARK(BM_OursInsertPoints)
     ->Args({kSerial, 1})->Args({kTbb, 2})->Args({kOmp, 2})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_OursFind)->Unit(benchmark::kNanosecond);
+BENCHMARK(BM_OursFindDescent)->Unit(benchmark::kNanosecond);
 
 }  // namespace
 

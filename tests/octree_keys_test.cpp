@@ -13,6 +13,9 @@
 #include "host/vk/available.hpp"
 #include "kernels/octree_keys.hpp"
 #include "kernels/octree_ray_walk.hpp"
+#if DUALMAP_HAVE_VULKAN
+#include "kernels/vulkan/kernels.hpp"
+#endif
 
 namespace dualmap {
 namespace {
@@ -383,6 +386,19 @@ TEST_P(OctreeKeysBackends, SameAsSerial) {
   EXPECT_EQ(ray_cells_compacted(serial, grid, rays, 5.0, &oa),
             ray_cells_compacted(exec, grid, rays, 5.0, &ob));
   EXPECT_EQ(oa, ob);
+#if DUALMAP_HAVE_VULKAN
+  if (exec.backend == Backend::Vulkan) {  // the write pass in chunks of at most 1000 cells
+    vulkan::g_ray_chunk_cells = 1000;
+    const RayKeys rc = ray_keys(exec, grid, rays, 3e4);
+    std::vector<uint64_t> oc;
+    const std::vector<uint64_t> cc = ray_cells_compacted(exec, grid, rays, 5.0, &oc);
+    vulkan::g_ray_chunk_cells = 0;
+    EXPECT_EQ(rc.free, ra.free);
+    EXPECT_EQ(rc.occupied, ra.occupied);
+    EXPECT_EQ(cc, ray_cells_compacted(serial, grid, rays, 5.0, nullptr));
+    EXPECT_EQ(oc, oa);
+  }
+#endif
 }
 
 INSTANTIATE_TEST_SUITE_P(All, OctreeKeysBackends,

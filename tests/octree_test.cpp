@@ -22,7 +22,7 @@ uint64_t code_of(uint32_t i, uint32_t j, uint32_t k) {
 }
 
 TEST(Octree, FindMatchesBruteForceMapAndNodesAreDistinctPrefixes) {
-  for (int depth : {1, 5, 16}) {
+  for (int depth : {1, 4, 5, 16}) {  // 4: the root is the indexed level
     Octree tree(OctreeGrid{0.1, depth});
     std::mt19937 rng(static_cast<unsigned>(depth));
     const uint32_t size = 1u << depth;
@@ -47,7 +47,9 @@ TEST(Octree, FindMatchesBruteForceMapAndNodesAreDistinctPrefixes) {
     for (int n = 0; n < 20000; ++n) {
       const uint32_t i = rng() % size, j = rng() % std::min(size, 40u), k = rng() % size;
       const auto it = brute.find(code_of(i, j, k));
-      EXPECT_EQ(tree.find(i, j, k), it == brute.end() ? Octree::kNone : it->second);
+      const uint32_t expect = it == brute.end() ? Octree::kNone : it->second;
+      EXPECT_EQ(tree.find(i, j, k), expect);
+      EXPECT_EQ(tree.find_code_descent(code_of(i, j, k)), expect);  // L steps from the root
     }
     EXPECT_EQ(tree.find(size, 0, 0), Octree::kNone);
     // Iteration visits every leaf once, in Morton order.

@@ -5,63 +5,16 @@
 #include <cmath>
 
 #include "host/core/error.hpp"
+#include "host/dualmap/plane_fusion.hpp"
 #include "host/octree/insert.hpp"
 #include "host/sim/scanner.hpp"
 #include "kernels/mesh.hpp"
 
 namespace dualmap {
 
-namespace {
-
-/// Orthonormal basis (u, v) of the plane with normal n.
-void plane_basis(const Eigen::Vector3d& n, Eigen::Vector3d& u, Eigen::Vector3d& v) {
-  const Eigen::Vector3d a = std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-  u = n.cross(a).normalized();
-  v = n.cross(u);
-}
-
-/// Convex hull (Andrew's monotone chain) of points projected on the plane, back in 3D on it.
-std::vector<Eigen::Vector3d> plane_hull(const Plane& plane, const std::vector<Eigen::Vector3d>& pts) {
-  if (pts.size() < 3) return pts;
-  Eigen::Vector3d u, v;
-  plane_basis(plane.n, u, v);
-  std::vector<Eigen::Vector2d> q;
-  q.reserve(pts.size());
-  for (const auto& p : pts) q.emplace_back(u.dot(p), v.dot(p));
-  std::sort(q.begin(), q.end(), [](const auto& a, const auto& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  });
-  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
-  };
-  std::vector<Eigen::Vector2d> h(2 * q.size());
-  size_t k = 0;
-  for (size_t i = 0; i < q.size(); ++i) {
-    while (k >= 2 && cross(h[k - 2], h[k - 1], q[i]) <= 0) --k;
-    h[k++] = q[i];
-  }
-  for (size_t i = q.size() - 1, t = k + 1; i > 0; --i) {
-    while (k >= t && cross(h[k - 2], h[k - 1], q[i - 1]) <= 0) --k;
-    h[k++] = q[i - 1];
-  }
-  h.resize(k > 1 ? k - 1 : k);
-  std::vector<Eigen::Vector3d> out;
-  for (const auto& p : h) out.push_back(plane.n * plane.d + u * p.x() + v * p.y());
-  return out;
-}
-
-double box_gap(const Eigen::Vector3d& alo, const Eigen::Vector3d& ahi, const Eigen::Vector3d& blo,
-               const Eigen::Vector3d& bhi) {
-  double g = 0;
-  for (int a = 0; a < 3; ++a) g = std::max(g, std::max(alo[a] - bhi[a], blo[a] - ahi[a]));
-  return g;
-}
-
-}  // namespace
-
 DualMap::DualMap(const DualMapOptions& options) : options_(options), tree_(options.grid) {}
 
-int DualMap::match_plane(const Plane& p, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) const {
+int DualMap::match_plane(const Plane& p, const std::vector<Eigen::Vector3d>& hull) const {
   const double cos_max = std::cos(options_.merge_angle_deg * M_PI / 180.0);
   int best = -1;
   double best_dd = 1e300;
@@ -70,7 +23,7 @@ int DualMap::match_plane(const Plane& p, const Eigen::Vector3d& lo, const Eigen:
     if (m.plane.n.dot(p.n) < cos_max) continue;
     const double dd = std::abs(m.plane.d - p.d);
     if (dd > options_.merge_offset) continue;
-    if (box_gap(m.lo, m.hi, lo, hi) > options_.merge_gap) continue;
+    if (outline_gap(m.plane, hull, m.parts) > options_.merge_gap) continue;
     if (dd < best_dd) {
       best_dd = dd;
       best = static_cast<int>(i);
@@ -117,7 +70,7 @@ ScanInsertReport DualMap::add_scan(const Exec& exec, const Scan& scan, const Seg
     p.n = T.linear() * seg.planes[k - 1].n;
     p.d = seg.planes[k - 1].d + p.n.dot(T.translation());
     const std::vector<Eigen::Vector3d> hull = plane_hull(p, pts[k]);
-    int m = match_plane(p, lo[k], hi[k]);
+    int m = match_plane(p, hull);
     if (m < 0) {
       MapPlane mp;
       mp.id = static_cast<int>(planes_.size()) + 1;
@@ -137,6 +90,7 @@ ScanInsertReport DualMap::add_scan(const Exec& exec, const Scan& scan, const Seg
     if (std::find(mp.scans.begin(), mp.scans.end(), scan_index) == mp.scans.end())
       mp.scans.push_back(scan_index);
     mp.outline_points.insert(mp.outline_points.end(), hull.begin(), hull.end());
+    mp.parts.push_back(hull);
     global[k] = mp.id;
   }
   rep.plane_ids = global;

@@ -21,7 +21,8 @@ struct DualMapOptions {
                                  ///< scan with known beam geometry carve up to it
   double merge_angle_deg = 10.0; ///< planes of two scans merge when their normals are this close
   double merge_offset = 0.05;    ///< ... their offsets d within this (metres, sigma_p) ...
-  double merge_gap = 0.25;       ///< ... and their extents overlap or lie this close (metres)
+  double merge_gap = 0.25;       ///< ... and their outlines overlap or lie this close on the
+                                 ///< plane (metres; host/dualmap/plane_fusion.hpp)
 };
 
 /// One plane of the map, in the map frame.
@@ -33,6 +34,9 @@ struct MapPlane {
   std::vector<int> scans;         ///< indices of the input scans it was seen in
   std::vector<Eigen::Vector3d> polygon;  ///< convex outline of its points on the plane
   std::vector<Eigen::Vector3d> outline_points;  ///< points kept to compute the polygon
+  /// Outline (convex hull, map frame) of every scan segment merged into it: a new segment is
+  /// fused when its outline overlaps or comes within merge_gap of one of them.
+  std::vector<std::vector<Eigen::Vector3d>> parts;
 };
 
 /// Counters of one add_scan call.
@@ -66,7 +70,7 @@ class DualMap {
   void finish();
 
  private:
-  int match_plane(const Plane& p, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) const;
+  int match_plane(const Plane& p, const std::vector<Eigen::Vector3d>& hull) const;
 
   DualMapOptions options_;
   Octree tree_;

@@ -47,6 +47,44 @@ uint32_t Octree::new_node() {
 }
 
 uint32_t Octree::find_code(uint64_t code) const {
+  if (index_.empty()) return find_code_descent(code);
+  const uint64_t prefix = code >> (3 * kIndexedLevels);
+  const size_t mask = index_.size() - 1;
+  uint32_t node;
+  for (size_t h = index_slot(prefix);; h = (h + 1) & mask) {
+    const IndexSlot& slot = index_[h];
+    if (slot.prefix == prefix) {
+      node = slot.node;
+      break;
+    }
+    if (slot.prefix == octree_keys::kNoKey) return kNone;
+  }
+  for (int b = kIndexedLevels - 1; b > 0; --b) {
+    node = nodes_[node].child[(code >> (3 * b)) & 7];
+    if (node == kNone) return kNone;
+  }
+  return nodes_[node].child[code & 7];
+}
+
+void Octree::index_insert(uint64_t prefix, uint32_t node) {
+  if (2 * (index_count_ + 1) > index_.size()) {  // grow: load factor at most 1/2
+    HugeVector<IndexSlot> old;
+    old.swap(index_);
+    const size_t size = std::max<size_t>(64, 2 * old.size());
+    index_.assign(size, IndexSlot{octree_keys::kNoKey, kNone, 0});
+    index_shift_ = 64 - std::countr_zero(size);
+    index_count_ = 0;
+    for (const IndexSlot& s : old)
+      if (s.prefix != octree_keys::kNoKey) index_insert(s.prefix, s.node);
+  }
+  const size_t mask = index_.size() - 1;
+  size_t h = index_slot(prefix);
+  while (index_[h].prefix != octree_keys::kNoKey) h = (h + 1) & mask;
+  index_[h] = IndexSlot{prefix, node, 0};
+  ++index_count_;
+}
+
+uint32_t Octree::find_code_descent(uint64_t code) const {
   if (nodes_.empty()) return kNone;
   uint32_t node = 0;
   for (int b = grid_.depth - 1; b > 0; --b) {  // levels 0 .. L-2: inner children
@@ -73,6 +111,7 @@ uint32_t Octree::insert_code(uint64_t code) {
   const int L = grid_.depth;
   if (nodes_.empty()) {
     new_node();
+    if (L - kIndexedLevels == 0) index_insert(0, 0);  // the root is the indexed level
     path_[0] = 0;
     last_code_ = octree_keys::kNoKey;
   }
@@ -91,6 +130,7 @@ uint32_t Octree::insert_code(uint64_t code) {
     if (ch == kNone) {
       ch = new_node();
       nodes_[node].child[c] = ch;
+      if (l + 1 == L - kIndexedLevels) index_insert(code >> (3 * kIndexedLevels), ch);
     }
     node = ch;
     path_[l + 1] = node;
@@ -184,7 +224,7 @@ size_t Octree::occupied_count() const {
 
 size_t Octree::memory_bytes() const {
   return sizeof(*this) + nodes_.size() * sizeof(Node) + leaves_.size() * sizeof(OctreeLeaf) +
-         payload_.size() * sizeof(PayloadEntry);
+         payload_.size() * sizeof(PayloadEntry) + index_.size() * sizeof(IndexSlot);
 }
 
 }  // namespace dualmap

@@ -42,12 +42,20 @@ class Octree {
   int depth() const { return grid_.depth; }
 
   /// Leaf index of cell (i,j,k) (keys in [0, 2^L)), kNone when absent or out of range.
-  /// Exactly L child lookups.
+  /// At most L child lookups (see find_code).
   uint32_t find(uint32_t i, uint32_t j, uint32_t k) const;
   /// Leaf of the cell holding a point (metres, map frame); kNone when absent or outside.
   uint32_t find_point(float x, float y, float z) const;
-  /// Leaf of a Morton code (kernels/octree_keys_element.hpp).
+  /// Leaf of a Morton code (kernels/octree_keys_element.hpp), kNone when absent (or not a code
+  /// of this depth). For L > kIndexedLevels the node kIndexedLevels above the leaves is taken
+  /// from the level index (one hash probe on the code's prefix), then kIndexedLevels child
+  /// lookups; the same result as find_code_descent.
   uint32_t find_code(uint64_t code) const;
+  /// The paper's access: exactly L child lookups from the root.
+  uint32_t find_code_descent(uint64_t code) const;
+
+  /// Levels below the level index (its nodes cover 2^kIndexedLevels cells per axis).
+  static constexpr int kIndexedLevels = 4;
 
   /// Leaf of `code`, creating the path to it when missing.
   uint32_t insert_code(uint64_t code);
@@ -118,6 +126,10 @@ class Octree {
 
   void update(uint32_t leaf, int16_t step);
   uint32_t new_node();
+  void index_insert(uint64_t prefix, uint32_t node);
+  size_t index_slot(uint64_t prefix) const {
+    return static_cast<size_t>((prefix * 0x9e3779b97f4a7c15ull) >> index_shift_);
+  }
   /// Grows the pools' capacity (geometrically) for up to `cells` new leaves.
   void reserve_for(size_t cells);
 
@@ -162,6 +174,16 @@ class Octree {
   HugeVector<Node> nodes_;
   HugeVector<OctreeLeaf> leaves_;
   HugeVector<PayloadEntry> payload_;
+  // Level index: the nodes at level L - kIndexedLevels by their Morton prefix (code >> 3 *
+  // kIndexedLevels), open addressing with linear probing, empty slots have prefix kNoKey.
+  struct IndexSlot {
+    uint64_t prefix;
+    uint32_t node;
+    uint32_t unused;
+  };
+  HugeVector<IndexSlot> index_;
+  size_t index_count_ = 0;
+  int index_shift_ = 64;
   // insert_code's path cache: the nodes of the last inserted code's path.
   uint64_t last_code_ = octree_keys::kNoKey;
   uint32_t path_[17] = {};

@@ -29,6 +29,10 @@ void point_codes(const octree_keys::OctreeKeyParams& p, const float* xyz, size_t
 std::vector<uint64_t> ray_cells_compacted(const octree_keys::OctreeKeyParams& p, const Rays& rays,
                                           int threads, std::vector<uint64_t>* offsets);
 
+/// Most crossed cells one write-pass dispatch of ray_cells_compacted / ray_keys produces;
+/// 0 (the default): as many as the device's maxStorageBufferRange holds. Tests lower it.
+extern size_t g_ray_chunk_cells;
+
 /// ray_keys on the device: every ray's crossed cells (as ray_cells_compacted) and end cell on
 /// the device, then sort + unique + "occupied wins" on the host (TBB with `threads`).
 RayKeys ray_keys(const octree_keys::OctreeKeyParams& p, const Rays& rays, int threads);

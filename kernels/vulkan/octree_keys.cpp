@@ -1,6 +1,7 @@
 // Vulkan branch of kernel "octree_keys" (kernels/octree_keys.cpp): shaders/octree_keys.comp in
 // its three modes; the exclusive scan between the count and write passes, and the sort + unique
 // of the cells, run on the host (TBB) with the kernel's own exclusive_scan / sort_unique.
+#include <algorithm>
 #include <string>
 
 #include "host/core/error.hpp"
@@ -63,14 +64,41 @@ RayPass run_rays(const OctreeKeyParams& p, const Rays& rays, int threads) {
   r.offsets[n] = 0;
   const uint64_t total = exclusive_scan(Exec{Backend::Tbb, threads}, r.offsets);
   r.cells.resize(total);
-  const gpu::OctreeKeysPush write = make_push(p, &rays, DUALMAP_OCTREE_RAY_WRITE);
-  const Binding write_buffers[] = {in_floats(rays.ends, 3 * n), origins, kUnused,
-                                   input(r.offsets), output(r.cells), kUnused};
-  if (total > 0) dispatch("octree_keys", write_buffers, &write, sizeof write, n);
+  // Write pass in chunks of consecutive rays whose cells fit one storage buffer (a 480 x 640
+  // scan crosses more cells than lavapipe's 128 MiB maxStorageBufferRange holds).
+  size_t cap = g_ray_chunk_cells;
+  if (cap == 0)
+    cap = vk::context().device.properties().limits.maxStorageBufferRange / sizeof(uint64_t);
+  for (size_t i0 = 0; i0 < n && total > 0;) {
+    // Largest i1 with offsets[i1] - offsets[i0] <= cap (offsets are non-decreasing).
+    const uint64_t limit = r.offsets[i0] + cap;
+    size_t i1 = static_cast<size_t>(
+        std::upper_bound(r.offsets.begin() + static_cast<std::ptrdiff_t>(i0) + 1,
+                         r.offsets.begin() + static_cast<std::ptrdiff_t>(n) + 1, limit) -
+        r.offsets.begin()) - 1;
+    if (i1 == i0) i1 = i0 + 1;  // one ray over the cap: the dispatch reports the buffer size
+    std::vector<uint64_t> off(r.offsets.begin() + static_cast<std::ptrdiff_t>(i0),
+                              r.offsets.begin() + static_cast<std::ptrdiff_t>(i1) + 1);
+    const uint64_t first = off.front();
+    for (uint64_t& o : off) o -= first;
+    if (off.back() > 0) {
+      gpu::OctreeKeysPush write = make_push(p, &rays, DUALMAP_OCTREE_RAY_WRITE);
+      write.p.count = static_cast<uint32_t>(i1 - i0);
+      const Binding chunk_origins =
+          rays.origins ? in_floats(rays.origins + 3 * i0, 3 * (i1 - i0)) : kUnused;
+      const Binding write_buffers[] = {
+          in_floats(rays.ends + 3 * i0, 3 * (i1 - i0)), chunk_origins, kUnused, input(off),
+          {r.cells.data() + first, off.back() * sizeof(uint64_t), Access::Out}, kUnused};
+      dispatch("octree_keys", write_buffers, &write, sizeof write, i1 - i0);
+    }
+    i0 = i1;
+  }
   return r;
 }
 
 }  // namespace
+
+size_t g_ray_chunk_cells = 0;
 
 void point_codes(const OctreeKeyParams& p, const float* xyz, size_t n, uint64_t* codes) {
   if (n == 0) return;
