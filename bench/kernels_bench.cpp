@@ -16,10 +16,14 @@
 #include <vector>
 
 #include "host/core/plane.hpp"
+#include "host/vk/available.hpp"
 #include "kernels/mesh.hpp"
 #include "kernels/normals.hpp"
 #include "kernels/planarity.hpp"
 #include "kernels/points.hpp"
+#if DUALMAP_HAVE_VULKAN
+#include "kernels/vulkan/dispatch.hpp"
+#endif
 
 namespace dualmap {
 namespace {
@@ -125,7 +129,26 @@ struct Kernel {
   const char* name;
   size_t read_bytes_per_point;  // what the memcpy reference copies
   std::function<std::vector<uint8_t>(const Exec&, const BenchScene&, bool)> run;  // bool: want bytes
+  bool float_output = false;    // Vulkan may differ from Serial by kGpuTol per float
 };
+
+/// What the Vulkan kernels may differ from Serial by, per float (tests/normals_test.cpp).
+constexpr float kGpuTol = 1e-4f;
+
+/// Same outputs: bytes equal, or for float outputs on Vulkan every float within kGpuTol (NaN
+/// where Serial has NaN).
+bool same_result(const std::vector<uint8_t>& got, const std::vector<uint8_t>& ref, bool floats) {
+  if (got == ref) return true;
+  if (!floats || got.size() != ref.size() || got.size() % 4 != 0) return false;
+  for (size_t i = 0; i < got.size(); i += 4) {
+    float a, b;
+    std::memcpy(&a, &got[i], 4);
+    std::memcpy(&b, &ref[i], 4);
+    if (std::isnan(a) != std::isnan(b)) return false;
+    if (!std::isnan(a) && !(std::fabs(a - b) <= kGpuTol)) return false;
+  }
+  return true;
+}
 
 template <class T>
 std::vector<uint8_t> bytes_of(const std::vector<T>& v) {
@@ -169,14 +192,14 @@ const std::vector<Kernel>& kernels() {
        }},
       {"normals_triangle", 14, [](const Exec& e, const BenchScene& b, bool want) {
          return keep(estimate_normals(e, b.scan, b.mesh, method(NormalMethod::Triangle)), want);
-       }},
+       }, true},
       {"normals_pca5", 14, [](const Exec& e, const BenchScene& b, bool want) {
          return keep(estimate_normals(e, b.scan, b.mesh, method(NormalMethod::Pca)), want);
-       }},
+       }, true},
       {"mesh+normals_triangle", 12, [](const Exec& e, const BenchScene& b, bool want) {
          const Mesh m = build_mesh(e, b.scan);
          return keep(estimate_normals(e, b.scan, m, method(NormalMethod::Triangle)), want);
-       }},
+       }, true},
       {"mesh+normals_triangle_fused", 12, [](const Exec& e, const BenchScene& b, bool want) {
          // One pass (build_mesh_and_normals) into objects reused across calls, as a pipeline
          // processing scan after scan would.
@@ -184,11 +207,11 @@ const std::vector<Kernel>& kernels() {
          static Normals n;
          build_mesh_and_normals(e, b.scan, MeshParams{}, m, n);
          return keep(n, want);
-       }},
+       }, true},
       {"mesh+normals_pca5", 12, [](const Exec& e, const BenchScene& b, bool want) {
          const Mesh m = build_mesh(e, b.scan);
          return keep(estimate_normals(e, b.scan, m, method(NormalMethod::Pca)), want);
-       }},
+       }, true},
       {"planarity_relabel", 29, [](const Exec& e, const BenchScene& b, bool want) {
          return keep(label_by_adjacent_planes(e, b.scan, b.mesh, b.normals, b.label, b.planes),
                      want);
@@ -206,7 +229,7 @@ void run_kernel(benchmark::State& state, const Kernel& k, Backend backend, int s
   // Check before timing: same bytes as Serial, and not a trivial result.
   const std::vector<uint8_t> ref = k.run(Exec{Backend::Serial, 1}, b, true);
   const std::vector<uint8_t> got = k.run(exec, b, true);
-  if (got != ref) {
+  if (!same_result(got, ref, k.float_output && backend == Backend::Vulkan)) {
     state.SkipWithError("result differs from the Serial back-end");
     return;
   }
@@ -214,11 +237,23 @@ void run_kernel(benchmark::State& state, const Kernel& k, Backend backend, int s
     state.SkipWithError("scene meshed badly");
     return;
   }
+#if DUALMAP_HAVE_VULKAN
+  const vulkan::KernelClock before = vulkan::kernel_clock();
+#endif
   for (auto _ : state) {
     std::vector<uint8_t> out = k.run(exec, b, false);
     benchmark::DoNotOptimize(out.data());
     benchmark::ClobberMemory();
   }
+#if DUALMAP_HAVE_VULKAN
+  if (backend == Backend::Vulkan) {
+    // Device time between the timestamps around the dispatches (kernel only), per iteration;
+    // the benchmark's own time is end to end (upload, dispatch, download).
+    const vulkan::KernelClock after = vulkan::kernel_clock();
+    state.counters["kernel_us"] =
+        1e3 * (after.kernel_ms - before.kernel_ms) / double(state.iterations());
+  }
+#endif
   state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(b.scan.size()));
   state.counters["Mpts/s"] =
       benchmark::Counter(double(b.scan.size()) * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
@@ -257,7 +292,8 @@ void run_memcpy(benchmark::State& state, size_t bytes_per_point, int size_index,
 }
 
 void register_all() {
-  const Backend backends[] = {Backend::Serial, Backend::Tbb, Backend::OpenMP};
+  std::vector<Backend> backends = {Backend::Serial, Backend::Tbb, Backend::OpenMP};
+  if (vulkan_available()) backends.push_back(Backend::Vulkan);  // lavapipe here
   for (int si = 0; si < 4; ++si) {
     const std::string size = std::to_string(kSizes[si][0]) + "x" + std::to_string(kSizes[si][1]);
     for (const Kernel& k : kernels()) {

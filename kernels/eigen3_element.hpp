@@ -24,13 +24,14 @@ inline vec3 sym3_eigenvalues(Sym3 m) {
   const float det = b00 * (b11 * b22 - m.a12 * m.a12) - m.a01 * (m.a01 * b22 - m.a12 * m.a02) +
                     m.a02 * (m.a01 * m.a12 - b11 * m.a02);
   float r = det / (2.0f * p * p * p);
-  r = std::fmin(1.0f, std::fmax(-1.0f, r));
+  r = r < -1.0f ? -1.0f : (r > 1.0f ? 1.0f : r);  // clamp (r is finite); GLSL: the same
   const float phi = std::acos(r) / 3.0f;
   const float two_pi_3 = 2.0943951023931953f;
   const float l_max = q + 2.0f * p * std::cos(phi);
   const float l_min = q + 2.0f * p * std::cos(phi + two_pi_3);
   const float l_mid = 3.0f * q - l_max - l_min;
-  return {l_min, std::fmin(std::fmax(l_mid, l_min), l_max), l_max};
+  const float mid_lo = l_mid > l_min ? l_mid : l_min;
+  return {l_min, mid_lo < l_max ? mid_lo : l_max, l_max};
 }
 
 /// Unit eigenvector of m for eigenvalue `lambda`: the longest cross product of two rows of

@@ -29,6 +29,13 @@ inline float length(vec3 a) { return std::sqrt(dot(a, a)); }
 inline bool all_finite(vec3 p) {
   return std::isfinite(p.x) & std::isfinite(p.y) & std::isfinite(p.z);  // GLSL: &&
 }
+/// GLSL: bitCount(x). (SWAR count: std::popcount is a library call without -mpopcnt.)
+inline int bit_count(uint x) {
+  x = x - ((x >> 1u) & 0x55555555u);
+  x = (x & 0x33333333u) + ((x >> 2u) & 0x33333333u);
+  x = (x + (x >> 4u)) & 0x0f0f0f0fu;
+  return int((x * 0x01010101u) >> 24u);
+}
 /// GLSL: uintBitsToFloat(0x7fc00000u).
 inline float nan_value() { return std::numeric_limits<float>::quiet_NaN(); }
 

@@ -1,7 +1,7 @@
 #pragma once
 // The loops every grid kernel runs:
-//  - for_each_cell: f(r, c, i) for each cell i = r * cols + c of a rows x cols grid, through
-//    parallel_for_chunks, tracking (r, c) incrementally (no division per element);
+//  - for_each_cell: f(r, c, i) for each cell i = r * cols + c of a rows x cols grid, over
+//    the row blocks below (no division per element);
 //  - for_each_row_block: f(r0, r1) over a few blocks of whole rows (about 4 per thread, so a
 //    65k-point scan is a handful of tasks, not thousands), for the row-wise kernels that keep
 //    per-row scratch (kernels/mesh_rows.hpp). The blocks never change what is computed.
@@ -11,23 +11,6 @@
 #include "kernels/backend.hpp"
 
 namespace dualmap::detail {
-
-template <class F>
-void for_each_cell(const Exec& exec, int rows, int cols, F&& f) {
-  const size_t n = static_cast<size_t>(rows) * static_cast<size_t>(cols);
-  if (n == 0) return;
-  const auto ucols = static_cast<uint32_t>(cols);
-  parallel_for_chunks(exec, n, [&](size_t b, size_t e) {
-    uint32_t r = static_cast<uint32_t>(b / ucols), c = static_cast<uint32_t>(b % ucols);
-    for (size_t i = b; i < e; ++i) {
-      f(r, c, i);
-      if (++c == ucols) {
-        c = 0;
-        ++r;
-      }
-    }
-  });
-}
 
 /// Runs body(ctx, block) for block in [0, blocks) on exec's CPU back-end (TBB in a cached
 /// arena of thread_count(exec) threads, OpenMP static schedule, or serially).
@@ -53,6 +36,18 @@ void for_each_row_block(const Exec& exec, int rows, int cols, F&& f) {
     const int r1 = r0 + c.per < c.rows ? r0 + c.per : c.rows;
     (*c.f)(r0, r1);
   }, &ctx);
+}
+
+/// f(r, c, i) for each cell i = r * cols + c, over row blocks (for_each_row_block), in row
+/// order within a block.
+template <class F>
+void for_each_cell(const Exec& exec, int rows, int cols, F&& f) {
+  for_each_row_block(exec, rows, cols, [&](int r0, int r1) {
+    const auto ucols = static_cast<uint32_t>(cols);
+    size_t i = static_cast<size_t>(r0) * ucols;
+    for (uint32_t r = static_cast<uint32_t>(r0); r < static_cast<uint32_t>(r1); ++r)
+      for (uint32_t c = 0; c < ucols; ++c, ++i) f(r, c, i);
+  });
 }
 
 }  // namespace dualmap::detail

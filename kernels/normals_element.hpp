@@ -109,77 +109,123 @@ inline void normal_triangle(const float* xyz, const uint8_t* tri, uint r, uint c
                    planarity_out);
 }
 
+/// max(a, b) by one comparison (GLSL: the same ternary; operands are never NaN here).
+inline float max_of(float a, float b) { return a > b ? a : b; }
+
+/// The cells of the window x window window centred on (r, c) that are reachable from the
+/// centre through valid mesh edges (Mesh::nbr, bit order of kNeighbourOffsets) without leaving
+/// the window: bit lc of reach[lr] for window-local row lr and column lc. The same set a
+/// breadth-first search finds, computed as the fixpoint of a bit-parallel dilation: one word
+/// per window row, each edge direction a shift (no queue, no division). Cells outside the
+/// grid have no edges.
+inline void pca_window_reach(const uint8_t* nbr, uint r, uint c, NormalParamsGpu prm,
+                             uint reach[DUALMAP_PCA_MAX_WINDOW]) {
+  const int w = int(prm.window), half = int(prm.window / 2u);
+  const uint full = (1u << uint(w)) - 1u;
+  uint e[6][DUALMAP_PCA_MAX_WINDOW];  // e[k][lr]: bit lc set when cell (lr, lc) has edge k
+  for (int lr = 0; lr < w; ++lr) {
+    uint e0 = 0u, e1 = 0u, e2 = 0u, e3 = 0u, e4 = 0u, e5 = 0u;
+    const int gr = int(r) + lr - half;
+    if (gr >= 0 && gr < int(prm.rows)) {
+      for (int lc = 0; lc < w; ++lc) {
+        const int gc = int(c) + lc - half;
+        if (gc < 0 || gc >= int(prm.cols)) continue;
+        const uint bits = nbr[uint(gr) * prm.cols + uint(gc)];
+        e0 |= (bits & 1u) << uint(lc);
+        e1 |= ((bits >> 1u) & 1u) << uint(lc);
+        e2 |= ((bits >> 2u) & 1u) << uint(lc);
+        e3 |= ((bits >> 3u) & 1u) << uint(lc);
+        e4 |= ((bits >> 4u) & 1u) << uint(lc);
+        e5 |= ((bits >> 5u) & 1u) << uint(lc);
+      }
+    }
+    e[0][lr] = e0;
+    e[1][lr] = e1;
+    e[2][lr] = e2;
+    e[3][lr] = e3;
+    e[4][lr] = e4;
+    e[5][lr] = e5;
+    reach[lr] = 0u;
+  }
+  reach[half] = 1u << uint(half);
+  for (int sweep = 0; sweep < w * w; ++sweep) {
+    bool changed = false;
+    for (int lr = 0; lr < w; ++lr) {
+      uint x = reach[lr];
+      x |= (reach[lr] & e[0][lr]) << 1u;  // (0, +1)
+      x |= (reach[lr] & e[3][lr]) >> 1u;  // (0, -1)
+      if (lr > 0) {
+        x |= reach[lr - 1] & e[2][lr - 1];          // (+1, 0) from the row above
+        x |= (reach[lr - 1] & e[1][lr - 1]) << 1u;  // (+1, +1)
+      }
+      if (lr + 1 < w) {
+        x |= reach[lr + 1] & e[5][lr + 1];          // (-1, 0) from the row below
+        x |= (reach[lr + 1] & e[4][lr + 1]) >> 1u;  // (-1, -1)
+      }
+      x &= full;
+      if (x != reach[lr]) changed = true;
+      reach[lr] = x;
+    }
+    if (!changed) break;
+  }
+}
+
 /// PCA method at vertex (r, c): the window x window cells centred on it, restricted to the
-/// vertices reachable from (r, c) through valid mesh edges (Mesh::nbr) without leaving the
-/// window (breadth-first search in a fixed queue). With at least prm.min_points of them, n is
-/// the eigenvector of the smallest eigenvalue of their covariance (closed form,
-/// eigen3_element.hpp), oriented toward the sensor; planarity = l0 / (l0 + l1 + l2) (surface
-/// variation, 0 on a plane). Too few points or a degenerate (collinear) set: NaN.
+/// vertices mesh-connected to it inside the window (pca_window_reach). With at least
+/// prm.min_points of them, n is the eigenvector of the smallest eigenvalue of their covariance
+/// (closed form, eigen3_element.hpp), oriented toward the sensor; planarity = l0 / (l0 + l1 +
+/// l2) (surface variation, 0 on a plane). Too few points or a degenerate (collinear) set: NaN.
+/// Covariance in one pass over the window in row-major order, of d = point - centre (so
+/// +-1e6 coordinates stay exact): C = sum d d^T - mean sum d^T.
 inline void normal_pca(const float* xyz, const uint8_t* nbr, uint r, uint c, NormalParamsGpu prm,
                        vec3& n_out, float& planarity_out) {
   n_out = {nan_value(), nan_value(), nan_value()};
   planarity_out = nan_value();
   const uint cols = prm.cols;
   const int w = int(prm.window), half = int(prm.window / 2u);
-  const int dr[6] = {0, 1, 1, 0, -1, -1};  // kNeighbourOffsets, bit order of Mesh::nbr
-  const int dc[6] = {1, 1, 0, -1, -1, 0};
-  uint queue[DUALMAP_PCA_MAX_CELLS];  // window-local cell index (lr * w + lc), BFS order
-  uint visited[3] = {0u, 0u, 0u};     // bit per window-local cell
-  uint head = 0u, tail = 0u;
-  const uint centre = uint(half * w + half);
-  queue[tail] = centre;
-  tail = tail + 1u;
-  visited[centre / 32u] |= 1u << (centre % 32u);
-  while (head < tail) {
-    const uint cur = queue[head];
-    head = head + 1u;
-    const int lr = int(cur) / w, lc = int(cur) % w;
-    const uint bits = nbr[uint(int(r) + lr - half) * cols + uint(int(c) + lc - half)];
-    for (int k = 0; k < 6; ++k) {
-      if ((bits & (1u << uint(k))) == 0u) continue;
-      const int nr = lr + dr[k], nc = lc + dc[k];
-      if (nr < 0 || nc < 0 || nr >= w || nc >= w) continue;
-      const uint li = uint(nr * w + nc);
-      if ((visited[li / 32u] & (1u << (li % 32u))) != 0u) continue;
-      visited[li / 32u] |= 1u << (li % 32u);
-      queue[tail] = li;
-      tail = tail + 1u;
+  uint reach[DUALMAP_PCA_MAX_WINDOW];
+  pca_window_reach(nbr, r, c, prm, reach);
+  uint count = 0u;
+  for (int lr = 0; lr < w; ++lr) count = count + uint(bit_count(reach[lr]));
+  if (count < prm.min_points) return;
+  const vec3 p = load_point(xyz, r * cols + c);
+  vec3 s = {0.0f, 0.0f, 0.0f};
+  Sym3 m = {0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f};
+  for (int lr = 0; lr < w; ++lr) {
+    if (reach[lr] == 0u) continue;
+    const uint row = uint(int(r) + lr - half) * cols;
+    for (int lc = 0; lc < w; ++lc) {
+      if (((reach[lr] >> uint(lc)) & 1u) == 0u) continue;
+      const vec3 d = load_point(xyz, row + uint(int(c) + lc - half)) - p;
+      s = s + d;
+      m.a00 = m.a00 + d.x * d.x;
+      m.a01 = m.a01 + d.x * d.y;
+      m.a02 = m.a02 + d.x * d.z;
+      m.a11 = m.a11 + d.y * d.y;
+      m.a12 = m.a12 + d.y * d.z;
+      m.a22 = m.a22 + d.z * d.z;
     }
   }
-  if (tail < prm.min_points) return;
-  // Two-pass covariance of the points relative to the centre (keeps +-1e6 coordinates exact).
-  const vec3 p = load_point(xyz, r * cols + c);
-  vec3 mean = {0.0f, 0.0f, 0.0f};
-  for (uint k = 0u; k < tail; ++k) {
-    const int lr = int(queue[k]) / w, lc = int(queue[k]) % w;
-    mean = mean + (load_point(xyz, uint(int(r) + lr - half) * cols + uint(int(c) + lc - half)) - p);
-  }
-  mean = mean * (1.0f / float(tail));
-  Sym3 m = {0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f};
-  for (uint k = 0u; k < tail; ++k) {
-    const int lr = int(queue[k]) / w, lc = int(queue[k]) % w;
-    const vec3 d =
-        load_point(xyz, uint(int(r) + lr - half) * cols + uint(int(c) + lc - half)) - p - mean;
-    m.a00 = m.a00 + d.x * d.x;
-    m.a01 = m.a01 + d.x * d.y;
-    m.a02 = m.a02 + d.x * d.z;
-    m.a11 = m.a11 + d.y * d.y;
-    m.a12 = m.a12 + d.y * d.z;
-    m.a22 = m.a22 + d.z * d.z;
-  }
+  const vec3 mean = s * (1.0f / float(count));
+  m.a00 = m.a00 - mean.x * s.x;
+  m.a01 = m.a01 - mean.x * s.y;
+  m.a02 = m.a02 - mean.x * s.z;
+  m.a11 = m.a11 - mean.y * s.y;
+  m.a12 = m.a12 - mean.y * s.z;
+  m.a22 = m.a22 - mean.z * s.z;
   // Scale to max |entry| = 1 so the closed form neither under- nor overflows.
-  const float big = std::fmax(std::fmax(std::fmax(std::fabs(m.a00), std::fabs(m.a11)),
-                                        std::fmax(std::fabs(m.a22), std::fabs(m.a01))),
-                              std::fmax(std::fabs(m.a02), std::fabs(m.a12)));
+  const float big = max_of(max_of(max_of(std::fabs(m.a00), std::fabs(m.a11)),
+                                  max_of(std::fabs(m.a22), std::fabs(m.a01))),
+                           max_of(std::fabs(m.a02), std::fabs(m.a12)));
   if (!(big > 0.0f) || !(big < 3.0e38f)) return;
-  const float s = 1.0f / big;
-  m = Sym3{m.a00 * s, m.a01 * s, m.a02 * s, m.a11 * s, m.a12 * s, m.a22 * s};
+  const float sc = 1.0f / big;
+  m = Sym3{m.a00 * sc, m.a01 * sc, m.a02 * sc, m.a11 * sc, m.a12 * sc, m.a22 * sc};
   const vec3 ev = sym3_eigenvalues(m);
   if (!(ev.y > 1.0e-5f * ev.z)) return;  // collinear (rank <= 1): no plane
   const vec3 n = sym3_eigenvector(m, ev.x);
   if (!(dot(n, n) > 0.0f)) return;
   n_out = orient_toward(n, p, vec3{prm.origin_x, prm.origin_y, prm.origin_z});
-  const float l0 = std::fmax(ev.x, 0.0f);
+  const float l0 = max_of(ev.x, 0.0f);
   planarity_out = l0 / (l0 + ev.y + ev.z);
 }
 

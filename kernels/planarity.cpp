@@ -7,6 +7,9 @@
 #include "kernels/grid_loop.hpp"
 #include "kernels/kernel_checks.hpp"
 #include "kernels/planarity_element.hpp"
+#if DUALMAP_HAVE_VULKAN
+#include "kernels/vulkan/kernels.hpp"
+#endif
 
 namespace dualmap {
 namespace {
@@ -68,12 +71,19 @@ template <class Element>
 std::vector<uint8_t> per_vertex_flags(const Exec& exec, const Scan& scan, const Normals& normals,
                                       const std::vector<int32_t>& label,
                                       const std::vector<Plane>& planes,
-                                      const PlanarityParams& params, Element element) {
+                                      const PlanarityParams& params, uint32_t vulkan_mode,
+                                      Element element) {
   std::vector<float> nan_normals;
   const float* n = check_inputs(scan, normals, label, planes, params, nan_normals);
-  detail::check_cpu_backend(exec, "planarity");
   const std::vector<float> pl = planes_to_floats(planes);
   const gpu::PlanarityParamsGpu prm = planarity_params_gpu(scan, planes.size(), params);
+#if DUALMAP_HAVE_VULKAN
+  if (exec.backend == Backend::Vulkan)
+    return vulkan::planarity_bytes(vulkan_mode, scan, n, label, pl, prm);
+#else
+  (void)vulkan_mode;
+#endif
+  detail::check_cpu_backend(exec, "planarity");
   std::vector<uint8_t> out(scan.size(), 0);
   parallel_for(exec, scan.size(), [&](size_t i) {
     out[i] = static_cast<uint8_t>(element(scan.xyz.data(), n, label.data(), pl.data(),
@@ -88,7 +98,7 @@ std::vector<uint8_t> own_plane_pass(const Exec& exec, const Scan& scan, const No
                                     const std::vector<int32_t>& label,
                                     const std::vector<Plane>& planes,
                                     const PlanarityParams& params) {
-  return per_vertex_flags(exec, scan, normals, label, planes, params,
+  return per_vertex_flags(exec, scan, normals, label, planes, params, DUALMAP_PLANARITY_OWN_PASS,
                           [](auto... a) { return gpu::own_plane_pass_at(a...); });
 }
 
@@ -101,9 +111,13 @@ std::vector<int32_t> label_by_adjacent_planes(const Exec& exec, const Scan& scan
   const float* n = check_inputs(scan, normals, label_in, planes, params, nan_normals);
   if (mesh.rows != scan.rows || mesh.cols != scan.cols || mesh.nbr.size() != scan.size())
     throw Error(detail::scan_subject(scan), "mesh does not match the scan's grid");
-  detail::check_cpu_backend(exec, "planarity");
   const std::vector<float> pl = planes_to_floats(planes);
   const gpu::PlanarityParamsGpu prm = planarity_params_gpu(scan, planes.size(), params);
+#if DUALMAP_HAVE_VULKAN
+  if (exec.backend == Backend::Vulkan)
+    return vulkan::label_by_adjacent_planes(scan, mesh, n, label_in, pl, prm);
+#endif
+  detail::check_cpu_backend(exec, "planarity");
   std::vector<int32_t> out(scan.size(), 0);
   detail::for_each_cell(exec, scan.rows, scan.cols, [&](gpu::uint r, gpu::uint c, size_t i) {
     out[i] = gpu::label_by_adjacent_planes_at(scan.xyz.data(), n, mesh.nbr.data(),
@@ -116,7 +130,7 @@ std::vector<uint8_t> classify_planar(const Exec& exec, const Scan& scan, const N
                                      const std::vector<int32_t>& label,
                                      const std::vector<Plane>& planes,
                                      const PlanarityParams& params) {
-  return per_vertex_flags(exec, scan, normals, label, planes, params,
+  return per_vertex_flags(exec, scan, normals, label, planes, params, DUALMAP_PLANARITY_CLASSIFY,
                           [](auto... a) { return gpu::classify_planar_at(a...); });
 }
 

@@ -6,6 +6,9 @@
 #include "kernels/grid_loop.hpp"
 #include "kernels/kernel_checks.hpp"
 #include "kernels/points_element.hpp"
+#if DUALMAP_HAVE_VULKAN
+#include "kernels/vulkan/kernels.hpp"
+#endif
 
 namespace dualmap {
 namespace {
@@ -56,10 +59,14 @@ std::vector<float> points_from_ranges(const Exec& exec, const Scan& scan) {
     if (!std::isfinite(a)) throw Error(subject, "beam geometry: a beam angle is not finite");
   for (float a : scan.beams.tilt_angle)
     if (!std::isfinite(a)) throw Error(subject, "beam geometry: a tilt angle is not finite");
-  detail::check_cpu_backend(exec, "points");
   const std::vector<float> row_trig = trig_table(scan.beams.tilt_angle);
   const std::vector<float> col_trig = trig_table(scan.beams.beam_angle);
   const gpu::PointsParamsGpu prm = points_params_gpu(scan);
+#if DUALMAP_HAVE_VULKAN
+  if (exec.backend == Backend::Vulkan)
+    return vulkan::points_from_ranges(scan, row_trig, col_trig, prm);
+#endif
+  detail::check_cpu_backend(exec, "points");
   std::vector<float> xyz(3 * scan.size());
   detail::for_each_cell(exec, scan.rows, scan.cols, [&](gpu::uint r, gpu::uint c, size_t i) {
     gpu::store_point(xyz.data(), static_cast<gpu::uint>(i),

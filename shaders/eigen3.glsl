@@ -18,13 +18,14 @@ vec3 sym3_eigenvalues(Sym3 m) {
   precise float det = b00 * (b11 * b22 - m.a12 * m.a12) - m.a01 * (m.a01 * b22 - m.a12 * m.a02) +
                       m.a02 * (m.a01 * m.a12 - b11 * m.a02);
   precise float r = det / (2.0 * p * p * p);
-  r = min(1.0, max(-1.0, r));
+  r = r < -1.0 ? -1.0 : (r > 1.0 ? 1.0 : r);
   precise float phi = acos_accurate(r) / 3.0;  // std::acos in C++ (see glsl_compat.glsl)
   const float two_pi_3 = 2.0943951023931953;
   precise float l_max = q + 2.0 * p * cos(phi);
   precise float l_min = q + 2.0 * p * cos(phi + two_pi_3);
   precise float l_mid = 3.0 * q - l_max - l_min;
-  return vec3(l_min, min(max(l_mid, l_min), l_max), l_max);
+  const float mid_lo = l_mid > l_min ? l_mid : l_min;
+  return vec3(l_min, mid_lo < l_max ? mid_lo : l_max, l_max);
 }
 
 // Unit eigenvector for eigenvalue lambda: the longest cross product of two rows of m - lambda I;

@@ -113,69 +113,106 @@ void normal_triangle(uint r, uint c, out vec3 n_out, out float planarity_out) {
                    planarity_out);
 }
 
+float max_of(float a, float b) { return a > b ? a : b; }
+
+void pca_window_reach(uint r, uint c, out uint reach[DUALMAP_PCA_MAX_WINDOW]) {
+  const int w = int(prm.window), half_w = int(prm.window / 2u);
+  const uint full = (1u << uint(w)) - 1u;
+  uint e[6][DUALMAP_PCA_MAX_WINDOW];  // e[k][lr]: bit lc set when cell (lr, lc) has edge k
+  for (int lr = 0; lr < w; ++lr) {
+    uint e0 = 0u, e1 = 0u, e2 = 0u, e3 = 0u, e4 = 0u, e5 = 0u;
+    const int gr = int(r) + lr - half_w;
+    if (gr >= 0 && gr < int(prm.rows)) {
+      for (int lc = 0; lc < w; ++lc) {
+        const int gc = int(c) + lc - half_w;
+        if (gc < 0 || gc >= int(prm.cols)) continue;
+        const uint bits = nbr_at(uint(gr) * prm.cols + uint(gc));
+        e0 |= (bits & 1u) << uint(lc);
+        e1 |= ((bits >> 1u) & 1u) << uint(lc);
+        e2 |= ((bits >> 2u) & 1u) << uint(lc);
+        e3 |= ((bits >> 3u) & 1u) << uint(lc);
+        e4 |= ((bits >> 4u) & 1u) << uint(lc);
+        e5 |= ((bits >> 5u) & 1u) << uint(lc);
+      }
+    }
+    e[0][lr] = e0;
+    e[1][lr] = e1;
+    e[2][lr] = e2;
+    e[3][lr] = e3;
+    e[4][lr] = e4;
+    e[5][lr] = e5;
+    reach[lr] = 0u;
+  }
+  reach[half_w] = 1u << uint(half_w);
+  for (int sweep = 0; sweep < w * w; ++sweep) {
+    bool changed = false;
+    for (int lr = 0; lr < w; ++lr) {
+      uint x = reach[lr];
+      x |= (reach[lr] & e[0][lr]) << 1u;
+      x |= (reach[lr] & e[3][lr]) >> 1u;
+      if (lr > 0) {
+        x |= reach[lr - 1] & e[2][lr - 1];
+        x |= (reach[lr - 1] & e[1][lr - 1]) << 1u;
+      }
+      if (lr + 1 < w) {
+        x |= reach[lr + 1] & e[5][lr + 1];
+        x |= (reach[lr + 1] & e[4][lr + 1]) >> 1u;
+      }
+      x &= full;
+      if (x != reach[lr]) changed = true;
+      reach[lr] = x;
+    }
+    if (!changed) break;
+  }
+}
+
 void normal_pca(uint r, uint c, out vec3 n_out, out float planarity_out) {
   n_out = vec3(nan_value(), nan_value(), nan_value());
   planarity_out = nan_value();
   const uint cols = prm.cols;
   const int w = int(prm.window), half_w = int(prm.window / 2u);
-  const int dr[6] = int[6](0, 1, 1, 0, -1, -1);  // kNeighbourOffsets, bit order of Mesh::nbr
-  const int dc[6] = int[6](1, 1, 0, -1, -1, 0);
-  uint queue[DUALMAP_PCA_MAX_CELLS];  // window-local cell index (lr * w + lc), BFS order
-  uint visited[3] = uint[3](0u, 0u, 0u);
-  uint head = 0u, tail = 0u;
-  const uint centre = uint(half_w * w + half_w);
-  queue[tail] = centre;
-  tail = tail + 1u;
-  visited[centre / 32u] |= 1u << (centre % 32u);
-  while (head < tail) {
-    const uint cur = queue[head];
-    head = head + 1u;
-    const int lr = int(cur) / w, lc = int(cur) % w;
-    const uint bits = nbr_at(uint(int(r) + lr - half_w) * cols + uint(int(c) + lc - half_w));
-    for (int k = 0; k < 6; ++k) {
-      if ((bits & (1u << uint(k))) == 0u) continue;
-      const int nr = lr + dr[k], nc = lc + dc[k];
-      if (nr < 0 || nc < 0 || nr >= w || nc >= w) continue;
-      const uint li = uint(nr * w + nc);
-      if ((visited[li / 32u] & (1u << (li % 32u))) != 0u) continue;
-      visited[li / 32u] |= 1u << (li % 32u);
-      queue[tail] = li;
-      tail = tail + 1u;
+  uint reach[DUALMAP_PCA_MAX_WINDOW];
+  pca_window_reach(r, c, reach);
+  uint count = 0u;
+  for (int lr = 0; lr < w; ++lr) count = count + uint(bitCount(reach[lr]));
+  if (count < prm.min_points) return;
+  const vec3 p = load_point(r * cols + c);
+  precise vec3 s = vec3(0.0, 0.0, 0.0);
+  precise float a00 = 0.0, a01 = 0.0, a02 = 0.0, a11 = 0.0, a12 = 0.0, a22 = 0.0;
+  for (int lr = 0; lr < w; ++lr) {
+    if (reach[lr] == 0u) continue;
+    const uint row = uint(int(r) + lr - half_w) * cols;
+    for (int lc = 0; lc < w; ++lc) {
+      if (((reach[lr] >> uint(lc)) & 1u) == 0u) continue;
+      precise vec3 d = load_point(row + uint(int(c) + lc - half_w)) - p;
+      s = s + d;
+      a00 = a00 + d.x * d.x;
+      a01 = a01 + d.x * d.y;
+      a02 = a02 + d.x * d.z;
+      a11 = a11 + d.y * d.y;
+      a12 = a12 + d.y * d.z;
+      a22 = a22 + d.z * d.z;
     }
   }
-  if (tail < prm.min_points) return;
-  // Two-pass covariance of the points relative to the centre (keeps +-1e6 coordinates exact).
-  const vec3 p = load_point(r * cols + c);
-  precise vec3 mean = vec3(0.0, 0.0, 0.0);
-  for (uint k = 0u; k < tail; ++k) {
-    const int lr = int(queue[k]) / w, lc = int(queue[k]) % w;
-    mean = mean + (load_point(uint(int(r) + lr - half_w) * cols + uint(int(c) + lc - half_w)) - p);
-  }
-  mean = mean * (1.0 / float(tail));
-  precise float a00 = 0.0, a01 = 0.0, a02 = 0.0, a11 = 0.0, a12 = 0.0, a22 = 0.0;
-  for (uint k = 0u; k < tail; ++k) {
-    const int lr = int(queue[k]) / w, lc = int(queue[k]) % w;
-    precise vec3 d =
-        load_point(uint(int(r) + lr - half_w) * cols + uint(int(c) + lc - half_w)) - p - mean;
-    a00 = a00 + d.x * d.x;
-    a01 = a01 + d.x * d.y;
-    a02 = a02 + d.x * d.z;
-    a11 = a11 + d.y * d.y;
-    a12 = a12 + d.y * d.z;
-    a22 = a22 + d.z * d.z;
-  }
+  precise vec3 mean = s * (1.0 / float(count));
+  a00 = a00 - mean.x * s.x;
+  a01 = a01 - mean.x * s.y;
+  a02 = a02 - mean.x * s.z;
+  a11 = a11 - mean.y * s.y;
+  a12 = a12 - mean.y * s.z;
+  a22 = a22 - mean.z * s.z;
   // Scale to max |entry| = 1 so the closed form neither under- nor overflows.
-  const float big = max(max(max(abs(a00), abs(a11)), max(abs(a22), abs(a01))),
-                        max(abs(a02), abs(a12)));
+  const float big = max_of(max_of(max_of(abs(a00), abs(a11)), max_of(abs(a22), abs(a01))),
+                           max_of(abs(a02), abs(a12)));
   if (!(big > 0.0) || !(big < 3.0e38)) return;
-  precise float s = 1.0 / big;
-  precise Sym3 m = Sym3(a00 * s, a01 * s, a02 * s, a11 * s, a12 * s, a22 * s);
+  precise float sc = 1.0 / big;
+  precise Sym3 m = Sym3(a00 * sc, a01 * sc, a02 * sc, a11 * sc, a12 * sc, a22 * sc);
   const vec3 ev = sym3_eigenvalues(m);
   if (!(ev.y > 1.0e-5 * ev.z)) return;  // collinear (rank <= 1): no plane
   const vec3 n = sym3_eigenvector(m, ev.x);
   if (!(dot3(n, n) > 0.0)) return;
   n_out = orient_toward(n, p, vec3(prm.origin_x, prm.origin_y, prm.origin_z));
-  precise float l0 = max(ev.x, 0.0);
+  precise float l0 = max_of(ev.x, 0.0);
   precise float pl = l0 / (l0 + ev.y + ev.z);
   planarity_out = pl;
 }

@@ -80,6 +80,19 @@ struct PlanarityParamsGpu {
   float pad1;
 };
 
+// Push constants of shaders/planarity.comp (kernels/vulkan/planarity.cpp): the parameters and
+// which entry point runs. 48 bytes.
+#define DUALMAP_PLANARITY_OWN_PASS 0u  // out bytes = own_plane_pass_at
+#define DUALMAP_PLANARITY_RELABEL 1u   // out labels = label_by_adjacent_planes_at
+#define DUALMAP_PLANARITY_CLASSIFY 2u  // out bytes = classify_planar_at
+struct PlanarityPushGpu {
+  PlanarityParamsGpu p;
+  uint mode;  // DUALMAP_PLANARITY_*
+  uint pad0;
+  uint pad1;
+  uint pad2;
+};
+
 // Kernel "points" (kernels/points_element.hpp). 16 bytes. Trig tables: 2 floats per row
 // (cos, sin of the tilt angle) and 2 per column (cos, sin of the beam angle), filled by the host.
 struct PointsParamsGpu {

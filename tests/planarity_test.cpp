@@ -162,7 +162,6 @@ class PlanarityBackends : public ::testing::TestWithParam<Backend> {};
 
 TEST_P(PlanarityBackends, EqualsSerialOnEveryScene) {
   DUALMAP_SKIP_UNAVAILABLE(GetParam());
-  DUALMAP_SKIP_UNPORTED(GetParam(), "planarity");
   std::vector<Segmented> scenes_;
   for (auto& [name, scan] : hard_scans()) {
     Segmented s;

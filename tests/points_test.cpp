@@ -164,7 +164,6 @@ class PointsBackends : public ::testing::TestWithParam<Backend> {};
 
 TEST_P(PointsBackends, EqualsSerialOnEveryScene) {
   DUALMAP_SKIP_UNAVAILABLE(GetParam());
-  DUALMAP_SKIP_UNPORTED(GetParam(), "points");
   std::vector<std::pair<std::string, Scan>> scans;
   scans.emplace_back("empty", range_scan(0, 0, false, 0.0f));
   scans.emplace_back("one_1x1", range_scan(1, 1, false, 0.05f));

@@ -6,6 +6,7 @@
 #include "kernels/mesh.hpp"
 #include "kernels/normals.hpp"
 #include "kernels/octree_keys.hpp"
+#include "kernels/planarity.hpp"
 
 namespace dualmap {
 struct Scan;
@@ -19,6 +20,25 @@ Mesh build_mesh(const Scan& scan, const gpu::MeshParamsGpu& prm);
 
 /// estimate_normals on the device: shaders/normals.comp (both methods).
 Normals estimate_normals(const Scan& scan, const Mesh& mesh, const gpu::NormalParamsGpu& prm);
+
+/// points_from_ranges on the device: shaders/points.comp with the host's trig tables.
+std::vector<float> points_from_ranges(const Scan& scan, const std::vector<float>& row_trig,
+                                      const std::vector<float>& col_trig,
+                                      const gpu::PointsParamsGpu& prm);
+
+/// own_plane_pass (mode DUALMAP_PLANARITY_OWN_PASS) or classify_planar
+/// (DUALMAP_PLANARITY_CLASSIFY) on the device: shaders/planarity.comp. normals: 3 per vertex.
+std::vector<uint8_t> planarity_bytes(uint32_t mode, const Scan& scan, const float* normals,
+                                     const std::vector<int32_t>& label,
+                                     const std::vector<float>& planes,
+                                     const gpu::PlanarityParamsGpu& prm);
+
+/// label_by_adjacent_planes on the device: shaders/planarity.comp.
+std::vector<int32_t> label_by_adjacent_planes(const Scan& scan, const Mesh& mesh,
+                                              const float* normals,
+                                              const std::vector<int32_t>& label,
+                                              const std::vector<float>& planes,
+                                              const gpu::PlanarityParamsGpu& prm);
 
 /// point_keys on the device: codes[i] of the n points xyz (shaders/octree_keys.comp).
 void point_codes(const octree_keys::OctreeKeyParams& p, const float* xyz, size_t n,
