@@ -83,6 +83,23 @@ std::vector<std::string_view> split_tokens(std::string_view line) {
   return out;
 }
 
+std::string excerpt(std::string_view s, size_t max) {
+  static const char* hex = "0123456789ABCDEF";
+  std::string out;
+  for (size_t i = 0; i < s.size() && i < max; ++i) {
+    const unsigned char ch = static_cast<unsigned char>(s[i]);
+    if (ch >= 0x20 && ch < 0x7f) {
+      out.push_back(static_cast<char>(ch));
+    } else {
+      out += "\\x";
+      out.push_back(hex[ch >> 4]);
+      out.push_back(hex[ch & 15]);
+    }
+  }
+  if (s.size() > max) out += "...";
+  return out;
+}
+
 bool checked_mul(size_t a, size_t b, size_t& out) { return !__builtin_mul_overflow(a, b, &out); }
 
 }  // namespace dualmap::io

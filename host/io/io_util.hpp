@@ -26,6 +26,10 @@ bool parse_number(std::string_view token, uint64_t& out);
 /// Splits `line` at spaces, tabs, carriage returns and newlines, dropping empty pieces.
 std::vector<std::string_view> split_tokens(std::string_view line);
 
+/// `s` made safe to quote in an error message: bytes outside printable ASCII become \xNN and
+/// text beyond `max` characters is cut and marked "...".
+std::string excerpt(std::string_view s, size_t max = 40);
+
 /// `a * b`, or false on overflow of size_t.
 bool checked_mul(size_t a, size_t b, size_t& out);
 

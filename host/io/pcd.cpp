@@ -26,6 +26,7 @@ static_assert(std::endian::native == std::endian::little, "PCD data is little-en
 
 namespace dualmap {
 
+using io::excerpt;
 using io::split_tokens;
 
 const char* pcd_encoding_name(PcdEncoding e) {
@@ -145,7 +146,7 @@ uint64_t header_uint(const std::string& name, const std::string& key, const std:
   uint64_t v = 0;
   if (!io::parse_number(tok, v) || v > max)
     throw Error(name, key + " must be an integer in [0, " + std::to_string(max) + "], got '" +
-                          std::string(tok) + "'");
+                          excerpt(tok) + "'");
   return v;
 }
 
@@ -198,7 +199,7 @@ Header parse_header(const std::string& name, const std::vector<uint8_t>& bytes) 
                                   "WIDTH",   "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
     bool ok = false;
     for (const char* k : known) ok |= key == k;
-    if (!ok) throw Error(name, "bad header line '" + line.substr(0, 60) + "'");
+    if (!ok) throw Error(name, "bad header line '" + excerpt(line, 60) + "'");
     if (seen.count(key)) throw Error(name, "header line " + key + " appears twice");
     seen[key] = std::vector<std::string>(toks.begin() + 1, toks.end());
     have_data = key == "DATA";
@@ -228,7 +229,7 @@ Header parse_header(const std::string& name, const std::vector<uint8_t>& bytes) 
   for (size_t i = 0; i < n; ++i) {
     PcdField& f = c.fields[i];
     f.name = std::string(names[i]);
-    if (types[i].size() != 1) throw Error(name, "bad TYPE '" + std::string(types[i]) + "'");
+    if (types[i].size() != 1) throw Error(name, "bad TYPE '" + excerpt(types[i]) + "'");
     f.type = types[i][0];
     f.size = static_cast<int>(header_uint(name, "SIZE", sizes[i], 8));
     f.count = have_count ? static_cast<int>(header_uint(name, "COUNT", per_field("COUNT")[i],
@@ -254,7 +255,7 @@ Header parse_header(const std::string& name, const std::vector<uint8_t>& bytes) 
     if (vp.size() != 7) throw Error(name, "VIEWPOINT needs 7 values (tx ty tz qw qx qy qz)");
     for (size_t i = 0; i < 7; ++i)
       if (!io::parse_number(vp[i], c.viewpoint[i]) || !std::isfinite(c.viewpoint[i]))
-        throw Error(name, "VIEWPOINT value '" + std::string(vp[i]) + "' is not a finite number");
+        throw Error(name, "VIEWPOINT value '" + excerpt(vp[i]) + "' is not a finite number");
     const double qn = std::abs(c.viewpoint[3]) + std::abs(c.viewpoint[4]) +
                       std::abs(c.viewpoint[5]) + std::abs(c.viewpoint[6]);
     if (qn == 0) throw Error(name, "VIEWPOINT quaternion is all zero");
@@ -264,7 +265,7 @@ Header parse_header(const std::string& name, const std::vector<uint8_t>& bytes) 
   if (data == "ascii") c.encoding = PcdEncoding::ascii;
   else if (data == "binary") c.encoding = PcdEncoding::binary;
   else if (data == "binary_compressed") c.encoding = PcdEncoding::binary_compressed;
-  else throw Error(name, "unknown DATA encoding '" + data + "'");
+  else throw Error(name, "unknown DATA encoding '" + excerpt(data) + "'");
   return h;
 }
 
@@ -328,7 +329,7 @@ void read_ascii(const std::string& name, const std::vector<uint8_t>& bytes, Head
         }
         if (!ok)
           throw Error(name, "ascii data line " + std::to_string(line_no) + ": '" +
-                                std::string(toks[t]) + "' is not a valid " +
+                                io::excerpt(toks[t]) + "' is not a valid " +
                                 std::string(1, f.type) + std::to_string(f.size) +
                                 " value for field '" + f.name + "'");
       }

@@ -89,7 +89,7 @@ class Cursor {
       const int k = static_cast<int>(t);
       ok = v == std::floor(v) && v >= lo[k] && v <= hi[k];
     }
-    if (!ok) throw Error(name_, "'" + std::string(tok) + "' is not a valid value in the ascii data");
+    if (!ok) throw Error(name_, "'" + io::excerpt(tok) + "' is not a valid value in the ascii data");
     return v;
   }
 
@@ -155,7 +155,7 @@ Header parse_header(const std::string& name, const std::vector<uint8_t>& bytes) 
     if (toks.empty() || toks[0] == "comment" || toks[0] == "obj_info") continue;
     const std::string key(toks[0]);
     auto bad = [&](const std::string& why) {
-      return Error(name, "header line " + std::to_string(line_no) + " '" + line.substr(0, 60) + "': " + why);
+      return Error(name, "header line " + std::to_string(line_no) + " '" + io::excerpt(line, 60) + "': " + why);
     };
     if (key == "format") {
       if (toks.size() != 3) throw bad("expected 'format ENCODING 1.0'");

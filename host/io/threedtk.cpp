@@ -52,7 +52,7 @@ RawPoints parse_points(const std::string& path, const std::vector<uint8_t>& byte
     double v[4];
     for (size_t k = 0; k < std::min<size_t>(columns, 4); ++k)
       if (!io::parse_number(toks[k], v[k]) || !std::isfinite(v[k]))
-        throw Error(path, "line " + std::to_string(line_no) + ": '" + std::string(toks[k]) +
+        throw Error(path, "line " + std::to_string(line_no) + ": '" + io::excerpt(toks[k]) +
                               "' is not a finite number");
     const Eigen::Vector3d p = threedtk_to_dualmap({v[0], v[1], v[2]});
     raw.xyz.insert(raw.xyz.end(), {p.x(), p.y(), p.z()});
@@ -202,7 +202,10 @@ void convert_from_3dtk_frame(Scan& s) {
 }
 
 Pose read_3dtk_pose(const std::string& path) {
-  const std::vector<uint8_t> bytes = io::read_file_bytes(path);
+  return parse_3dtk_pose(path, io::read_file_bytes(path));
+}
+
+Pose parse_3dtk_pose(const std::string& path, const std::vector<uint8_t>& bytes) {
   const auto toks =
       io::split_tokens(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
   const std::vector<std::string_view>& values = toks;
@@ -212,7 +215,7 @@ Pose read_3dtk_pose(const std::string& path) {
   double v[6];
   for (int k = 0; k < 6; ++k)
     if (!io::parse_number(values[k], v[k]) || !std::isfinite(v[k]))
-      throw Error(path, "pose value '" + std::string(values[k]) + "' is not a finite number");
+      throw Error(path, "pose value '" + io::excerpt(values[k]) + "' is not a finite number");
   return threedtk_pose_to_dualmap({v[0], v[1], v[2]}, {v[3], v[4], v[5]});
 }
 

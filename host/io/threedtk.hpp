@@ -49,6 +49,9 @@ Scan parse_3dtk(const std::string& name, const std::vector<uint8_t>& bytes,
 /// Throws Error(path, ...) unless it holds exactly 6 finite numbers.
 Pose read_3dtk_pose(const std::string& path);
 
+/// read_3dtk_pose on the bytes of a .pose file; `name` is used in error messages.
+Pose parse_3dtk_pose(const std::string& name, const std::vector<uint8_t>& bytes);
+
 /// Converts a scan whose coordinates are in 3DTK's frame (e.g. a PCD exported by 3DTK, such
 /// as andreashaus-scan000.pcd: centimetres, y up) to dualmap's: xyz and xyz_true (axes and
 /// cm -> m), normal (axes), range (cm -> m), viewpoint (as a 3DTK pose). Beams are cleared.

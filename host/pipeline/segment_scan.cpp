@@ -2,6 +2,7 @@
 
 #include <chrono>
 
+#include "host/core/error.hpp"
 #include "host/core/scan.hpp"
 
 namespace dualmap {
@@ -15,6 +16,10 @@ double ms_since(Clock::time_point t0) {
 
 SegmentScanResult segment_scan(const Exec& exec, const Scan& scan, const SegmentMethod& method,
                                const SegmentOptions& options) {
+  // A 0 x N grid has nothing to segment and no picture to draw: say so before any output.
+  if (scan.size() == 0)
+    throw Error(scan.source, "empty grid (" + std::to_string(scan.rows) + " x " +
+                                 std::to_string(scan.cols) + " points): nothing to segment");
   SegmentScanResult r;
   auto t0 = Clock::now();
   r.mesh = build_mesh(exec, scan);

@@ -26,7 +26,8 @@ struct SegmentScanResult {
 };
 
 /// Runs build_mesh, estimate_normals, `method` and build_surfel_graph on `scan` with `exec`.
-/// Throws whatever those throw (dualmap::Error naming the scan for bad input).
+/// Throws whatever those throw (dualmap::Error naming the scan for bad input), and
+/// Error(scan.source, "empty grid ...") for a scan of 0 points (rows or cols 0).
 SegmentScanResult segment_scan(const Exec& exec, const Scan& scan, const SegmentMethod& method,
                                const SegmentOptions& options);
 

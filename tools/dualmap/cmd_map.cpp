@@ -1,12 +1,11 @@
 // dualmap map: Build a dual map (planar meshes + octree occupancy map) from one or more scans.
 #include <Eigen/Geometry>
-#include <fstream>
 #include <iostream>
-#include <sstream>
 
 #include "host/core/error.hpp"
 #include "host/dualmap/dual_map_io.hpp"
 #include "host/dualmap/truth_segmentation.hpp"
+#include "host/io/pose_list.hpp"
 #include "host/io/scan_io.hpp"
 #include "host/seg/methods.hpp"
 #include "host/sim/ray_scene.hpp"
@@ -33,35 +32,6 @@ struct MapOptions {
   uint64_t seed = 1;
   Exec exec;
 };
-
-/// One pose per line: x y z qx qy qz qw (metres, unit quaternion); '#' starts a comment.
-std::vector<Pose> read_pose_list(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path, "cannot open the pose list");
-  std::vector<Pose> poses;
-  std::string line;
-  int n = 0;
-  while (std::getline(in, line)) {
-    ++n;
-    if (const auto h = line.find('#'); h != std::string::npos) line.resize(h);
-    std::istringstream s(line);
-    double v[7];
-    int k = 0;
-    while (k < 7 && s >> v[k]) ++k;
-    if (k == 0 && s.eof()) continue;
-    std::string extra;
-    if (k != 7 || (s >> extra))
-      throw Error(path, "line " + std::to_string(n) + ": expected 7 numbers x y z qx qy qz qw");
-    Pose p;
-    p.t = Eigen::Vector3d(v[0], v[1], v[2]);
-    p.q = Eigen::Quaterniond(v[6], v[3], v[4], v[5]);
-    if (!(std::abs(p.q.norm() - 1.0) < 1e-3))
-      throw Error(path, "line " + std::to_string(n) + ": quaternion is not of unit length");
-    p.q.normalize();
-    poses.push_back(p);
-  }
-  return poses;
-}
 
 Segmentation segment(const MapOptions& o, const Scan& scan) {
   if (o.method == "truth") return segmentation_from_labels(scan);

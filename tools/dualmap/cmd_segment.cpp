@@ -1,6 +1,7 @@
 // dualmap segment: segment a scan into planar segments with a registered method (Cupec
 // ARP3D.TR3 or Przybylski & Putz) and write the shared outputs (docs/segment-outputs.md).
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -138,17 +139,26 @@ void add_segment_command(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--method", a->method, "Segmentation method:" + method_list())->required();
   sub->add_option_function<double>(
-      "--sigma-p", [a](double v) { a->options.sigma_p = v; },
-      "Point-plane distance threshold, metres (default: the method's)")
-      ->check(CLI::PositiveNumber);
+      "--sigma-p",
+      [a](double v) {
+        if (!(v > 0.0 && std::isfinite(v))) throw Error("--sigma-p", "must be a number > 0 (metres)");
+        a->options.sigma_p = v;
+      },
+      "Point-plane distance threshold, metres (default: the method's)");
   sub->add_option_function<double>(
-      "--sigma-n", [a](double v) { a->options.sigma_n = v; },
-      "Normal-difference threshold |n_i - n| (default: the method's)")
-      ->check(CLI::PositiveNumber);
+      "--sigma-n",
+      [a](double v) {
+        if (!(v > 0.0 && v < 2.0)) throw Error("--sigma-n", "must lie in (0, 2) (|n_i - n| of unit normals)");
+        a->options.sigma_n = v;
+      },
+      "Normal-difference threshold |n_i - n| (default: the method's)");
   sub->add_option_function<int>(
-      "--min-size", [a](int v) { a->options.min_size = v; },
-      "Smallest segment kept, points (default: the method's)")
-      ->check(CLI::NonNegativeNumber);
+      "--min-size",
+      [a](int v) {
+        if (v < 1) throw Error("--min-size", "must be >= 1 point");
+        a->options.min_size = v;
+      },
+      "Smallest segment kept, points (default: the method's)");
   sub->add_option("--seed", a->options.seed, "Seed of the method's random choices")
       ->capture_default_str();
   sub->add_option("--simplify", a->simplify,
