@@ -202,9 +202,12 @@ int find_prop(const Element& e, std::initializer_list<const char*> names) {
   return -1;
 }
 
+/// A colour channel as uchar: integers clamped to 0..255, floats in [0, 1] scaled; NaN is 0
+/// (std::clamp passes NaN through, and casting NaN to an integer is undefined).
 uint8_t to_colour(double v, PType t) {
   if (!is_integer(t)) v = std::round(v * 255.0);
-  return static_cast<uint8_t>(std::clamp(v, 0.0, 255.0));
+  if (!(v > 0.0)) return 0;
+  return static_cast<uint8_t>(std::min(v, 255.0));
 }
 
 }  // namespace

@@ -165,7 +165,7 @@ SceneDesc parse_scene_json(const std::string& text, const std::string& source,
   json doc;
   try {
     doc = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for numbers like 1e999
     throw Error(source, std::string("invalid JSON: ") + e.what());
   }
   SceneDesc s;
