@@ -54,6 +54,31 @@ TEST(FuzzRegressions, NanFloatColourReadsAsZero) {
   EXPECT_EQ(m.colours[4], 255);  // inf clamped
 }
 
+TEST(FuzzRegressions, ASecondVertexElementIsAnError) {
+  // Found by fuzz_ply: a coloured and an uncoloured vertex element gave colours for only some
+  // vertices (an inconsistent mesh).
+  std::string ply =
+      "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+      "property float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n"
+      "element vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n"
+      "0 0 0 1 2 3\n1 1 1\n";
+  try {
+    parse_ply("twice.ply", std::vector<uint8_t>(ply.begin(), ply.end()));
+    FAIL() << "accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.problem(), "element vertex appears twice");
+  }
+}
+
+TEST(FuzzRegressions, SegmentIdBeyondInt32IsAnError) {
+  // A uint segment id of 4e9 was cast from double to int32 (undefined behaviour).
+  std::string ply =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+      "property uint segment\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2 4000000000\n";
+  EXPECT_THROW(parse_ply("seg.ply", std::vector<uint8_t>(ply.begin(), ply.end())), Error);
+}
+
 TEST(FuzzRegressions, JsonNumberOverflowIsAnErrorNamingTheFile) {
   // Found by fuzz_scene_json: nlohmann's out_of_range (not parse_error) escaped the reader.
   try {

@@ -17,6 +17,7 @@ TEST(Stress, TwentyRandomScansKeepEveryInvariantOnEveryBackend) {
   size_t failed = 0;
   for (const CaseResult& r : results) failed += !r.failures.empty();
   EXPECT_EQ(failed, 0u) << stress_report(results, o);
+  EXPECT_TRUE(run_failures(results, o).empty()) << stress_report(results, o);
   // The run covers what it claims: some empty or near-empty case and some scored scene.
   size_t degenerate = 0, scored = 0;
   for (const CaseResult& r : results) {

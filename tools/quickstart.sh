@@ -3,27 +3,61 @@
 # then either runs the main job on the built-in default scene (default) or the test suite (--test).
 #   bash tools/quickstart.sh          -> build/dualmap, dual map of the simulated office in out/
 #   bash tools/quickstart.sh --test   -> the whole ctest suite
+# Hardening runs (docs/hardening.md), each in its own build folder; .ci/run runs all three:
+#   bash tools/quickstart.sh --sanitize  -> build-asan/: the whole suite under ASan + UBSan (gcc)
+#   bash tools/quickstart.sh --tsan      -> build-tsan/: the OpenMP kernel tests under TSan (clang)
+#   bash tools/quickstart.sh --test --sanitize --tsan   -> all three, in that order
 set -euo pipefail
 cd "$(dirname "$0")/.."
-mode=${1:-run}
+modes=("$@")
+((${#modes[@]})) || modes=(run)
+for m in "${modes[@]}"; do
+  case "$m" in
+    run | --test | --sanitize | --tsan) ;;
+    *) echo "usage: $0 [--test] [--sanitize] [--tsan]" >&2; exit 2 ;;
+  esac
+done
 bash tools/setup.sh
 jobs=$(nproc 2>/dev/null || echo 2)
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
-cmake --build build -j "$jobs"
 export MESA_SHADER_CACHE_DISABLE=true
 lvp=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json
 [ -f "$lvp" ] && export VK_DRIVER_FILES=${VK_DRIVER_FILES:-$lvp}
-case "$mode" in
-  run)
-    # The main job on the built-in default scene: simulate the office, segment it, score the
-    # segmentation against the simulator's ground truth, and build its dual map.
-    build/dualmap simulate --scene office --seed 1 --out out/office.pcd
-    build/dualmap segment out/office.pcd --method cupec --out out/segments
-    build/dualmap eval --gt out/office.pcd --pred out/segments/labels.pcd --min-size 100
-    build/dualmap map out/office.pcd --method cupec --out out/map
-    ;;
-  --test)
-    ctest --test-dir build --output-on-failure -j "$jobs" --timeout 900
-    ;;
-  *) echo "usage: $0 [--test]" >&2; exit 2 ;;
-esac
+build_main() {
+  cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
+  cmake --build build -j "$jobs"
+}
+for m in "${modes[@]}"; do
+  case "$m" in
+    run)
+      build_main
+      # The main job on the built-in default scene: simulate the office, segment it, score the
+      # segmentation against the simulator's ground truth, and build its dual map.
+      build/dualmap simulate --scene office --seed 1 --out out/office.pcd
+      build/dualmap segment out/office.pcd --method cupec --out out/segments
+      build/dualmap eval --gt out/office.pcd --pred out/segments/labels.pcd --min-size 100
+      build/dualmap map out/office.pcd --method cupec --out out/map
+      ;;
+    --test)
+      build_main
+      ctest --test-dir build --output-on-failure -j "$jobs" --timeout 900
+      ;;
+    --sanitize)
+      # gcc's AddressSanitizer + UndefinedBehaviorSanitizer on every target (DUALMAP_SANITIZE);
+      # any report fails its test (halt_on_error, -fno-sanitize-recover=undefined).
+      cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Release -DDUALMAP_SANITIZE=ON \
+        -DDUALMAP_BUILD_BENCH=OFF
+      cmake --build build-asan -j "$jobs"
+      ASAN_OPTIONS=halt_on_error=1:detect_leaks=1 \
+      LSAN_OPTIONS=suppressions=$PWD/tools/sanitizer/lsan.supp \
+      UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+        ctest --test-dir build-asan --output-on-failure -j "$jobs" --timeout 1800
+      ;;
+    --tsan)
+      # ThreadSanitizer needs clang (and libomp + its Archer tool for OpenMP): tests/tsan.
+      CC=clang CXX=clang++ cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+        -DDUALMAP_TSAN=ON -DDUALMAP_BUILD_TESTS=OFF -DDUALMAP_BUILD_BENCH=OFF -DDUALMAP_WITH_VULKAN=OFF
+      cmake --build build-tsan -j "$jobs" --target all
+      ctest --test-dir build-tsan --output-on-failure -j "$jobs" --timeout 1800
+      ;;
+  esac
+done

@@ -231,10 +231,14 @@ PlyMesh parse_ply(const std::string& name, const std::vector<uint8_t>& bytes) {
   }
   PlyMesh m;
   Cursor cur(name, bytes, h.data_start, h.format);
-  bool have_vertex = false;
+  bool have_vertex = false, have_face = false;
   for (const Element& e : h.elements) {
     const bool is_vertex = e.name == "vertex", is_face = e.name == "face";
     int ix = -1, iy = -1, iz = -1, ir = -1, ig = -1, ib = -1, iv = -1, iseg = -1;
+    // A second vertex or face element would mix arrays with and without colours / segments.
+    if ((is_vertex && have_vertex) || (is_face && have_face))
+      throw Error(name, "element " + e.name + " appears twice");
+    have_face |= is_face;
     if (is_vertex) {
       have_vertex = true;
       ix = find_prop(e, {"x"}), iy = find_prop(e, {"y"}), iz = find_prop(e, {"z"});
@@ -288,7 +292,11 @@ PlyMesh parse_ply(const std::string& name, const std::vector<uint8_t>& bytes) {
                                 " vertices (at least 3 needed)");
         for (size_t j = 1; j + 1 < poly.size(); ++j) {  // triangle fan
           m.faces.insert(m.faces.end(), {poly[0], poly[j], poly[j + 1]});
-          if (iseg >= 0) m.face_segment.push_back(static_cast<int32_t>(scalars[iseg]));
+          if (iseg >= 0) {
+            if (!(scalars[iseg] >= -2147483648.0 && scalars[iseg] <= 2147483647.0))
+              throw Error(name, "face " + std::to_string(r) + " has a segment id outside int32");
+            m.face_segment.push_back(static_cast<int32_t>(scalars[iseg]));
+          }
         }
       }
     }

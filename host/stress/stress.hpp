@@ -45,9 +45,13 @@ struct CaseResult {
   }
 };
 
-/// The measured per-case floor of the SegComp correct share (docs/hardening.md), used by
-/// test_stress and as build/stress's default --floor.
+/// Per-case floor of the SegComp correct share (build/stress --floor). Off by default: single
+/// cases reach 0 (seed 30: 0 of 3 planes for both methods), so the floor that holds is on the
+/// run's mean (kMeanCorrectFloor).
 constexpr double kCorrectFloor = 0.0;
+/// Floor of the mean SegComp correct share per method over a run's scored cases, measured: 0.736
+/// (Cupec) and 0.738 (Przybylski) on seeds 1-100, 0.730 / 0.708 on seeds 1-20 (docs/hardening.md).
+constexpr double kMeanCorrectFloor = 0.65;
 
 struct StressOptions {
   uint64_t seed_base = 1;
@@ -57,6 +61,7 @@ struct StressOptions {
   /// Per-case floor of the SegComp correct-detection share (T = 0.8, min_size 100) on
   /// Normal cases with at least 3 such GT planes (measured, docs/hardening.md).
   double correct_floor = kCorrectFloor;
+  double mean_correct_floor = kMeanCorrectFloor;  ///< floor of the run's mean correct share
 };
 
 /// The back-ends a run uses: options.backends, or every one available here.
@@ -70,6 +75,10 @@ CaseResult run_case(const StressCase& c, const std::vector<Backend>& backends, i
 /// Runs options.scans cases from seed_base, calling `progress` after each.
 std::vector<CaseResult> run_stress(const StressOptions& options,
                                    const std::function<void(const CaseResult&)>& progress = {});
+
+/// Problems of the run as a whole: a method whose mean correct share over the scored cases (normal,
+/// >= 3 GT planes) is below options.mean_correct_floor. Empty when the run passed.
+std::vector<std::string> run_failures(const std::vector<CaseResult>& results, const StressOptions& options);
 
 /// Human-readable summary: counts, failures, the worst cases (lowest correct share, highest
 /// RMS ratio, slowest) with a replay command each.

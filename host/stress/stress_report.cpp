@@ -28,7 +28,34 @@ std::string fmt(const char* f, double v) {
   return buf;
 }
 
+/// Mean correct share of `method` over the scored cases, or -1 when there are none.
+double mean_correct_share(const std::vector<CaseResult>& results, int method, size_t* scored) {
+  double sum = 0;
+  size_t n = 0;
+  for (const CaseResult& r : results)
+    if (r.c.kind == StressCase::Kind::Normal && r.gt_planes >= 3) {
+      sum += r.correct_share(method);
+      ++n;
+    }
+  if (scored) *scored = n;
+  return n ? sum / static_cast<double>(n) : -1.0;
+}
+
 }  // namespace
+
+std::vector<std::string> run_failures(const std::vector<CaseResult>& results, const StressOptions& options) {
+  std::vector<std::string> out;
+  const char* methods[2] = {"cupec", "przybylski"};
+  for (int m = 0; m < 2; ++m) {
+    size_t n = 0;
+    const double mean = mean_correct_share(results, m, &n);
+    if (n > 0 && mean < options.mean_correct_floor)
+      out.push_back(std::string(methods[m]) + ": mean SegComp correct share " + fmt("%.3f", mean) +
+                    " over " + std::to_string(n) + " cases is below the floor " +
+                    fmt("%.2f", options.mean_correct_floor));
+  }
+  return out;
+}
 
 std::string stress_report(const std::vector<CaseResult>& results, const StressOptions& options) {
   std::ostringstream s;
@@ -66,7 +93,8 @@ std::string stress_report(const std::vector<CaseResult>& results, const StressOp
     s << methods[m] << ": SegComp correct share (T 0.8, regions >= 100 points, " << by.size()
       << " cases with >= 3 GT planes): mean " << fmt("%.3f", mean) << ", 5th percentile "
       << fmt("%.3f", p05) << ", min " << fmt("%.3f", by.front()->correct_share(m))
-      << "; floor " << fmt("%.2f", options.correct_floor) << "\n";
+      << "; floors: per case " << fmt("%.2f", options.correct_floor) << ", mean "
+      << fmt("%.2f", options.mean_correct_floor) << "\n";
     for (size_t i = 0; i < std::min<size_t>(3, by.size()); ++i)
       s << "  worst " << i + 1 << ": " << by[i]->correct[m] << "/" << by[i]->gt_planes << "  "
         << by[i]->c.describe() << "\n    replay: " << replay(*by[i], options) << "\n";
@@ -88,6 +116,7 @@ std::string stress_report(const std::vector<CaseResult>& results, const StressOp
     s << "slowest case: " << fmt("%.2f", slow->seconds) << " s, " << slow->valid_points
       << " points  " << slow->c.describe() << "\n";
   }
+  for (const std::string& f : run_failures(results, options)) s << "RUN FAILED: " << f << "\n";
   size_t shown = 0;
   for (const CaseResult& r : results) {
     if (r.failures.empty()) continue;

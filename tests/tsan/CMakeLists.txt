@@ -3,8 +3,8 @@
 # they use (host/core, host/vk for the availability check), so a TSan build stays small.
 # The ctest entries run the OpenMP and serial cases: OpenMP through clang's libomp with its
 # Archer tool (OMP_TOOL_LIBRARIES), which tells TSan about libomp's barriers. Debian's libtbb
-# is not instrumented, so TBB cases give false reports and are not registered (tsan_tbb_probe
-# shows them; docs/hardening.md has the measurement).
+# is not instrumented, so TBB cases give false reports and are not registered (run
+# `build-tsan/tests/tsan/tsan_mesh --gtest_filter=*tbb*` to see them; docs/hardening.md).
 find_package(GTest REQUIRED)
 file(GLOB TSAN_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/kernels/*.cpp
      ${PROJECT_SOURCE_DIR}/host/core/*.cpp ${PROJECT_SOURCE_DIR}/host/vk/*.cpp)

@@ -23,6 +23,9 @@ int main(int argc, char** argv) {
   app.add_option("--floor", o.correct_floor,
                  "Per-case floor of the SegComp correct share (cases with >= 3 GT planes)")
       ->default_val(stress::kCorrectFloor);
+  app.add_option("--mean-floor", o.mean_correct_floor,
+                 "Floor of the run's mean SegComp correct share, per method")
+      ->default_val(stress::kMeanCorrectFloor);
   app.add_flag("--quiet", quiet, "No line per case");
   CLI11_PARSE(app, argc, argv);
   try {
@@ -41,7 +44,7 @@ int main(int argc, char** argv) {
     std::cout << report;
     for (const auto& r : results)
       if (!r.failures.empty()) return 1;
-    return 0;
+    return stress::run_failures(results, o).empty() ? 0 : 1;
   } catch (const Error& e) {
     std::cerr << "stress: " << e.what() << "\n";
     return 1;
