@@ -56,7 +56,7 @@ for m in "${modes[@]}"; do
       # ThreadSanitizer needs clang (and libomp + its Archer tool for OpenMP): tests/tsan.
       CC=clang CXX=clang++ cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
         -DDUALMAP_TSAN=ON -DDUALMAP_BUILD_TESTS=OFF -DDUALMAP_BUILD_BENCH=OFF -DDUALMAP_WITH_VULKAN=OFF
-      cmake --build build-tsan -j "$jobs" --target all
+      cmake --build build-tsan -j "$jobs" --target tsan_tests
       ctest --test-dir build-tsan --output-on-failure -j "$jobs" --timeout 1800
       ;;
   esac
