@@ -4,7 +4,7 @@ function(dualmap_target_options target)
     # Keep a*b+c unfused so serial, TBB, OpenMP and GLSL (precise) round alike.
     -ffp-contract=off
     # clang (fuzz and TSan builds): the kernels use & on bools on purpose (branch-free, as GLSL).
-    $<$<CXX_COMPILER_ID:Clang>:-Wno-bitwise-instead-of-logical>)
+    $<$<CXX_COMPILER_ID:Clang>:-Wno-bitwise-instead-of-logical -Wno-unknown-pragmas -Wno-unused-function>)
   if(DUALMAP_SANITIZE)
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
                                              -fno-sanitize-recover=undefined)
