@@ -1,5 +1,9 @@
 #include "tools/dualmap/pipeline_options.hpp"
 
+#include <cmath>
+
+#include "host/core/error.hpp"
+
 namespace dualmap::cli {
 
 std::string method_list() {
@@ -11,17 +15,26 @@ std::string method_list() {
 void add_segment_method_options(CLI::App* sub, SegmentOptions& options) {
   SegmentOptions* o = &options;
   sub->add_option_function<double>(
-         "--sigma-p", [o](double v) { o->sigma_p = v; },
-         "Point-plane distance threshold, metres (default: the method's)")
-      ->check(CLI::PositiveNumber);
+         "--sigma-p",
+         [o](double v) {
+           if (!(v > 0.0 && std::isfinite(v))) throw Error("--sigma-p", "must be a number > 0 (metres)");
+           o->sigma_p = v;
+         },
+         "Point-plane distance threshold, metres (default: the method's)");
   sub->add_option_function<double>(
-         "--sigma-n", [o](double v) { o->sigma_n = v; },
-         "Normal-difference threshold |n_i - n| (default: the method's)")
-      ->check(CLI::PositiveNumber);
+         "--sigma-n",
+         [o](double v) {
+           if (!(v > 0.0 && v < 2.0)) throw Error("--sigma-n", "must lie in (0, 2) (|n_i - n| of unit normals)");
+           o->sigma_n = v;
+         },
+         "Normal-difference threshold |n_i - n| (default: the method's)");
   sub->add_option_function<int>(
-         "--min-size", [o](int v) { o->min_size = v; },
-         "Smallest segment kept, points (default: the method's)")
-      ->check(CLI::NonNegativeNumber);
+         "--min-size",
+         [o](int v) {
+           if (v < 1) throw Error("--min-size", "must be >= 1 point");
+           o->min_size = v;
+         },
+         "Smallest segment kept, points (default: the method's)");
   sub->add_option("--seed", o->seed, "Seed of the method's random choices")->capture_default_str();
   sub->add_option("--simplify", o->simplify,
                   "Planar mesh simplification for methods that have it: squares, polygon or none")
