@@ -158,13 +158,13 @@ StageOutput run_map_insertion(const Exec& e, const BenchInput& in) {
 
 const std::vector<StageDef>& bench_stages() {
   static const std::vector<StageDef> stages = {
-      {"points", true, false, &run_points},
+      {"points", true, true, &run_points},
       {"mesh", true, true, &run_mesh},
       {"normals triangle", true, true,
        [](const Exec& e, const BenchInput& in) { return run_normals(e, in, NormalMethod::Triangle); }},
       {"normals pca", true, true,
        [](const Exec& e, const BenchInput& in) { return run_normals(e, in, NormalMethod::Pca); }},
-      {"planarity", true, false, &run_planarity},
+      {"planarity", true, true, &run_planarity},
       {"octree keys", true, true, &run_octree_keys},
       {"segment cupec", false, true,
        [](const Exec& e, const BenchInput& in) { return run_segment(e, in, "cupec"); }},
