@@ -1,8 +1,8 @@
 // Stage 4 of Przybylski & Putz §3: secondary segmentation (growth of the accepted segments by
 // the point-plane distance) and resegmentation by segment index.
-#include <tbb/enumerable_thread_specific.h>
-
+#include <atomic>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "host/seg/przybylski/edges.hpp"
@@ -35,14 +35,45 @@ inline float plane_distance(const float* xyz, size_t i, const float* pl) {
   return std::fabs(pl[0] * xyz[3 * i] + pl[1] * xyz[3 * i + 1] + pl[2] * xyz[3 * i + 2] - pl[3]);
 }
 
-struct Claim {
-  uint32_t point;
-  float dist;
+/// Packs a claim so that the smaller key is the better one: the distance's bit pattern (a
+/// non-negative finite float orders like its bits) above the segment index (lower wins a tie).
+inline uint64_t claim_key(float dist, uint32_t k) {
+  uint32_t bits;
+  std::memcpy(&bits, &dist, sizeof bits);
+  return (static_cast<uint64_t>(bits) << 32) | k;
+}
+
+/// Keeps the smaller of best and key; order-independent, so the result does not depend on the
+/// back-end or on which task claims first.
+inline void claim(uint64_t& best, uint64_t key) {
+  std::atomic_ref<uint64_t> ref(best);
+  uint64_t cur = ref.load(std::memory_order_relaxed);
+  while (key < cur && !ref.compare_exchange_weak(cur, key, std::memory_order_relaxed)) {
+  }
+}
+
+/// Per-thread scratch of the growth, kept across calls (no fresh pages per call): the stamp of
+/// the last growth that reached each point (a new stamp per segment, so nothing is cleared).
+struct GrowScratch {
+  std::vector<uint32_t> visited;
+  std::vector<uint32_t> queue;
+  uint32_t stamp = 0;
+
+  /// A stamp no point of an n-point scan carries yet.
+  uint32_t next(size_t n) {
+    if (visited.size() != n || stamp == std::numeric_limits<uint32_t>::max()) {
+      visited.assign(n, 0);
+      stamp = 0;
+    }
+    return ++stamp;
+  }
 };
 
-/// Per-thread scratch of the growth: the id of the last segment that reached each point.
-struct GrowScratch {
-  std::vector<int32_t> visited;
+/// Buffers of one call on the calling thread, kept across calls.
+struct Workspace {
+  std::vector<uint64_t> best;
+  std::vector<int32_t> owner, out;
+  std::vector<char> done;
   std::vector<uint32_t> queue;
 };
 
@@ -70,58 +101,55 @@ void secondary_segmentation(const Exec& exec, const Scan& scan, const Mesh& mesh
     pl[4 * k + 3] = static_cast<float>(planes[k].d);
   }
   // Growth of each segment, one task per segment: breadth-first from all its points over mesh
-  // edges within the distance limit, to any point near its plane, owned or not (§3). Each task
-  // lists the points it claims with their distance.
-  std::vector<std::vector<Claim>> claims(count);
-  tbb::enumerable_thread_specific<GrowScratch> scratch([n] {
-    GrowScratch s;
-    s.visited.assign(n, 0);
-    return s;
-  });
+  // edges within the distance limit, to any point near its plane, owned or not (§3). Each
+  // claim goes straight into the point's best (distance, segment) key.
+  static thread_local Workspace ws;
+  ws.best.assign(n, std::numeric_limits<uint64_t>::max());
+  uint64_t* best = ws.best.data();
+  const float inf = std::numeric_limits<float>::infinity();
   parallel_for_tasks(exec, static_cast<size_t>(count), [&](size_t k) {
-    GrowScratch& s = scratch.local();
-    const int32_t id = static_cast<int32_t>(k) + 1;
+    static thread_local GrowScratch s;
+    const uint32_t stamp = s.next(n);
+    const uint32_t k32 = static_cast<uint32_t>(k);
     const float* plane = &pl[4 * k];
-    std::vector<Claim>& out = claims[k];
     s.queue.clear();
-    out.reserve(2 * static_cast<size_t>(members.offset[k + 1] - members.offset[k]));
     for (uint32_t m = members.offset[k]; m < members.offset[k + 1]; ++m) {
       const uint32_t i = members.index[m];
-      s.visited[i] = id;
-      out.push_back({i, plane_distance(xyz, i, plane)});
+      s.visited[i] = stamp;
+      const float dist = plane_distance(xyz, i, plane);
+      if (dist < inf) claim(best[i], claim_key(dist, k32));
       s.queue.push_back(i);
     }
     for (size_t head = 0; head < s.queue.size(); ++head) {
       const size_t cur = s.queue[head];
       for_each_masked(mesh, cur, masks.near[cur], [&](size_t nb) {
-        if (s.visited[nb] == id) return;
+        if (s.visited[nb] == stamp) return;
         const float dist = plane_distance(xyz, nb, plane);
         if (!(dist < params.grow_distance)) return;
-        s.visited[nb] = id;
-        out.push_back({static_cast<uint32_t>(nb), dist});
+        s.visited[nb] = stamp;
+        claim(best[nb], claim_key(dist, k32));
         s.queue.push_back(static_cast<uint32_t>(nb));
       });
     }
   });
-  // Owner of each point: the claiming segment with the closest plane (strictly closer replaces
-  // and segments are taken in index order, so on an exact tie the lower index keeps it).
-  std::vector<int32_t> owner(n, 0);
-  std::vector<float> owner_dist(n, std::numeric_limits<float>::infinity());
-  for (int k = 0; k < count; ++k)
-    for (const Claim& c : claims[k])
-      if (c.dist < owner_dist[c.point]) {
-        owner_dist[c.point] = c.dist;
-        owner[c.point] = k + 1;
-      }
-  claims = {};
+  // Owner of each point: the claiming segment with the closest plane (on an exact tie the lower
+  // index keeps it).
+  ws.owner.resize(n);
+  std::vector<int32_t>& owner = ws.owner;
+  for (size_t i = 0; i < n; ++i)
+    owner[i] = best[i] == std::numeric_limits<uint64_t>::max()
+                   ? 0
+                   : static_cast<int32_t>(best[i] & 0xffffffffu) + 1;
   // Resegmentation: growth over neighbours with the same owner index, so that every segment is
   // one connected set. Each piece keeps its parent's plane; pieces too small to have been
   // accepted in stage 3 are dropped.
-  std::vector<int32_t> out(n, 0);
+  ws.out.assign(n, 0);
+  std::vector<int32_t>& out = ws.out;
   std::vector<Plane> out_planes;
   std::vector<uint32_t> out_parent;
-  std::vector<char> done(n, 0);
-  std::vector<uint32_t> queue;
+  ws.done.assign(n, 0);
+  std::vector<char>& done = ws.done;
+  std::vector<uint32_t>& queue = ws.queue;
   queue.reserve(n);
   for (size_t seed = 0; seed < n; ++seed) {
     if (owner[seed] == 0 || done[seed]) continue;
@@ -161,7 +189,7 @@ void secondary_segmentation(const Exec& exec, const Scan& scan, const Mesh& mesh
       queue.push_back(static_cast<uint32_t>(nb));
     });
   }
-  label = std::move(out);
+  label.assign(out.begin(), out.end());
   planes = std::move(out_planes);
 }
 
