@@ -27,12 +27,14 @@ EdgeMasks edge_masks(const Exec& exec, const Scan& scan, const Mesh& mesh, const
 /// Calls f(j) for every neighbour j of vertex i whose bit is set in `bits` (a mask of i).
 template <class F>
 inline void for_each_masked(const Mesh& mesh, size_t i, uint8_t bits, F&& f) {
-  if (bits == 0) return;
   const long cols = mesh.cols;
-  for (int k = 0; k < 6; ++k)
-    if (bits & (1u << k))
-      f(static_cast<size_t>(static_cast<long>(i) + kNeighbourOffsets[k][0] * cols +
-                            kNeighbourOffsets[k][1]));
+  unsigned b = bits & 0x3fu;
+  while (b != 0) {  // set bits in ascending k, as kNeighbourOffsets
+    const int k = __builtin_ctz(b);
+    b &= b - 1;
+    f(static_cast<size_t>(static_cast<long>(i) + kNeighbourOffsets[k][0] * cols +
+                          kNeighbourOffsets[k][1]));
+  }
 }
 
 }  // namespace dualmap::przybylski

@@ -105,37 +105,42 @@ void secondary_segmentation(const Exec& exec, const Scan& scan, const Mesh& mesh
   // claim goes straight into the point's best (distance, segment) key.
   static thread_local Workspace ws;
   ws.best.assign(n, std::numeric_limits<uint64_t>::max());
-  uint64_t* best = ws.best.data();
+  uint64_t* const best = ws.best.data();
+  const uint8_t* const near = masks.near.data();
+  const float grow = params.grow_distance;
   const float inf = std::numeric_limits<float>::infinity();
   parallel_for_tasks(exec, static_cast<size_t>(count), [&](size_t k) {
     static thread_local GrowScratch s;
     const uint32_t stamp = s.next(n);
+    if (s.queue.size() != n) s.queue.resize(n);
+    uint32_t* const visited = s.visited.data();
+    uint32_t* const queue = s.queue.data();  // each point enters at most once: n is enough
     const uint32_t k32 = static_cast<uint32_t>(k);
     const float* plane = &pl[4 * k];
-    s.queue.clear();
+    size_t tail = 0;
     for (uint32_t m = members.offset[k]; m < members.offset[k + 1]; ++m) {
       const uint32_t i = members.index[m];
-      s.visited[i] = stamp;
+      visited[i] = stamp;
       const float dist = plane_distance(xyz, i, plane);
       if (dist < inf) claim(best[i], claim_key(dist, k32));
-      s.queue.push_back(i);
+      queue[tail++] = i;
     }
-    for (size_t head = 0; head < s.queue.size(); ++head) {
-      const size_t cur = s.queue[head];
-      for_each_masked(mesh, cur, masks.near[cur], [&](size_t nb) {
-        if (s.visited[nb] == stamp) return;
+    for (size_t head = 0; head < tail; ++head) {
+      const size_t cur = queue[head];
+      for_each_masked(mesh, cur, near[cur], [&](size_t nb) {
+        if (visited[nb] == stamp) return;
         const float dist = plane_distance(xyz, nb, plane);
-        if (!(dist < params.grow_distance)) return;
-        s.visited[nb] = stamp;
+        if (!(dist < grow)) return;
+        visited[nb] = stamp;
         claim(best[nb], claim_key(dist, k32));
-        s.queue.push_back(static_cast<uint32_t>(nb));
+        queue[tail++] = static_cast<uint32_t>(nb);
       });
     }
   });
   // Owner of each point: the claiming segment with the closest plane (on an exact tie the lower
   // index keeps it).
   ws.owner.resize(n);
-  std::vector<int32_t>& owner = ws.owner;
+  int32_t* const owner = ws.owner.data();
   for (size_t i = 0; i < n; ++i)
     owner[i] = best[i] == std::numeric_limits<uint64_t>::max()
                    ? 0
@@ -144,52 +149,52 @@ void secondary_segmentation(const Exec& exec, const Scan& scan, const Mesh& mesh
   // one connected set. Each piece keeps its parent's plane; pieces too small to have been
   // accepted in stage 3 are dropped.
   ws.out.assign(n, 0);
-  std::vector<int32_t>& out = ws.out;
+  int32_t* const out = ws.out.data();
   std::vector<Plane> out_planes;
   std::vector<uint32_t> out_parent;
   ws.done.assign(n, 0);
-  std::vector<char>& done = ws.done;
-  std::vector<uint32_t>& queue = ws.queue;
-  queue.reserve(n);
+  char* const done = ws.done.data();
+  if (ws.queue.size() != n) ws.queue.resize(n);
+  uint32_t* const queue = ws.queue.data();  // a point enters at most once per growth
   for (size_t seed = 0; seed < n; ++seed) {
     if (owner[seed] == 0 || done[seed]) continue;
     const int32_t parent = owner[seed];
-    queue.clear();
-    queue.push_back(static_cast<uint32_t>(seed));
+    size_t tail = 0;
+    queue[tail++] = static_cast<uint32_t>(seed);
     done[seed] = 1;
-    for (size_t head = 0; head < queue.size(); ++head) {
+    for (size_t head = 0; head < tail; ++head) {
       const size_t cur = queue[head];
-      for_each_masked(mesh, cur, masks.near[cur], [&](size_t nb) {
+      for_each_masked(mesh, cur, near[cur], [&](size_t nb) {
         if (done[nb] || owner[nb] != parent) return;
         done[nb] = 1;
-        queue.push_back(static_cast<uint32_t>(nb));
+        queue[tail++] = static_cast<uint32_t>(nb);
       });
     }
-    if (static_cast<int>(queue.size()) <= params.min_points) continue;
+    if (static_cast<int>(tail) <= params.min_points) continue;
     out_planes.push_back(planes[parent - 1]);
     out_parent.push_back(static_cast<uint32_t>(parent - 1));
     const int32_t id = static_cast<int32_t>(out_planes.size());
-    for (uint32_t i : queue) out[i] = id;
+    for (size_t q = 0; q < tail; ++q) out[queue[q]] = id;
   }
   // Pieces too small to keep are often speckle where two nearly coplanar planes of one surface
   // both grew (the closer one wins point by point): their points join an adjacent kept segment
   // instead, by one more distance-limited growth from all kept segments (breadth-first, seeds
   // in index order), so no hole is left and every segment stays connected.
-  queue.clear();
+  size_t tail = 0;
   for (size_t i = 0; i < n; ++i)
-    if (out[i] > 0) queue.push_back(static_cast<uint32_t>(i));
-  for (size_t head = 0; head < queue.size(); ++head) {
+    if (out[i] > 0) queue[tail++] = static_cast<uint32_t>(i);
+  for (size_t head = 0; head < tail; ++head) {
     const size_t cur = queue[head];
     const int32_t id = out[cur];
     const float* plane = &pl[4 * out_parent[id - 1]];
-    for_each_masked(mesh, cur, masks.near[cur], [&](size_t nb) {
+    for_each_masked(mesh, cur, near[cur], [&](size_t nb) {
       if (out[nb] != 0 || owner[nb] == 0) return;
-      if (!(plane_distance(xyz, nb, plane) < params.grow_distance)) return;
+      if (!(plane_distance(xyz, nb, plane) < grow)) return;
       out[nb] = id;
-      queue.push_back(static_cast<uint32_t>(nb));
+      queue[tail++] = static_cast<uint32_t>(nb);
     });
   }
-  label.assign(out.begin(), out.end());
+  label.assign(out, out + n);
   planes = std::move(out_planes);
 }
 
