@@ -89,7 +89,7 @@ class Cursor {
       const int k = static_cast<int>(t);
       ok = v == std::floor(v) && v >= lo[k] && v <= hi[k];
     }
-    if (!ok) throw Error(name_, "'" + std::string(tok) + "' is not a valid value in the ascii data");
+    if (!ok) throw Error(name_, "'" + io::excerpt(tok) + "' is not a valid value in the ascii data");
     return v;
   }
 
@@ -155,7 +155,7 @@ Header parse_header(const std::string& name, const std::vector<uint8_t>& bytes) 
     if (toks.empty() || toks[0] == "comment" || toks[0] == "obj_info") continue;
     const std::string key(toks[0]);
     auto bad = [&](const std::string& why) {
-      return Error(name, "header line " + std::to_string(line_no) + " '" + line.substr(0, 60) + "': " + why);
+      return Error(name, "header line " + std::to_string(line_no) + " '" + io::excerpt(line, 60) + "': " + why);
     };
     if (key == "format") {
       if (toks.size() != 3) throw bad("expected 'format ENCODING 1.0'");
@@ -202,9 +202,12 @@ int find_prop(const Element& e, std::initializer_list<const char*> names) {
   return -1;
 }
 
+/// A colour channel as uchar: integers clamped to 0..255, floats in [0, 1] scaled; NaN is 0
+/// (std::clamp passes NaN through, and casting NaN to an integer is undefined).
 uint8_t to_colour(double v, PType t) {
   if (!is_integer(t)) v = std::round(v * 255.0);
-  return static_cast<uint8_t>(std::clamp(v, 0.0, 255.0));
+  if (!(v > 0.0)) return 0;
+  return static_cast<uint8_t>(std::min(v, 255.0));
 }
 
 }  // namespace
@@ -228,10 +231,14 @@ PlyMesh parse_ply(const std::string& name, const std::vector<uint8_t>& bytes) {
   }
   PlyMesh m;
   Cursor cur(name, bytes, h.data_start, h.format);
-  bool have_vertex = false;
+  bool have_vertex = false, have_face = false;
   for (const Element& e : h.elements) {
     const bool is_vertex = e.name == "vertex", is_face = e.name == "face";
     int ix = -1, iy = -1, iz = -1, ir = -1, ig = -1, ib = -1, iv = -1, iseg = -1;
+    // A second vertex or face element would mix arrays with and without colours / segments.
+    if ((is_vertex && have_vertex) || (is_face && have_face))
+      throw Error(name, "element " + e.name + " appears twice");
+    have_face |= is_face;
     if (is_vertex) {
       have_vertex = true;
       ix = find_prop(e, {"x"}), iy = find_prop(e, {"y"}), iz = find_prop(e, {"z"});
@@ -285,7 +292,11 @@ PlyMesh parse_ply(const std::string& name, const std::vector<uint8_t>& bytes) {
                                 " vertices (at least 3 needed)");
         for (size_t j = 1; j + 1 < poly.size(); ++j) {  // triangle fan
           m.faces.insert(m.faces.end(), {poly[0], poly[j], poly[j + 1]});
-          if (iseg >= 0) m.face_segment.push_back(static_cast<int32_t>(scalars[iseg]));
+          if (iseg >= 0) {
+            if (!(scalars[iseg] >= -2147483648.0 && scalars[iseg] <= 2147483647.0))
+              throw Error(name, "face " + std::to_string(r) + " has a segment id outside int32");
+            m.face_segment.push_back(static_cast<int32_t>(scalars[iseg]));
+          }
         }
       }
     }
