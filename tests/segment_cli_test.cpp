@@ -14,6 +14,7 @@
 #include "cli_run.hpp"
 #include "host/core/scan.hpp"
 #include "host/io/pcd.hpp"
+#include "host/io/scan_io.hpp"
 #include "host/seg/methods.hpp"
 
 namespace dualmap {
@@ -94,6 +95,30 @@ TEST_F(SegmentCli, EveryRegisteredMethodWritesTheFourOutputs) {
     const nlohmann::json j = nlohmann::json::parse(js);
     EXPECT_GE(j["segments"].size(), 2u) << m.name << ": a floor and a wall";
   }
+}
+
+TEST_F(SegmentCli, ThreeDtkFramePcdSegmentsLikeTheMetricScan) {
+  // The same scan written in 3DTK's frame and centimetres (x right, y up, z forward; README
+  // 'Frames and units'): with --3dtk-frame it must give the labels of the metric scan.
+  Scan s = read_scan(scan_);
+  for (size_t i = 0; i < s.size(); ++i) {
+    const float x = s.xyz[3 * i], y = s.xyz[3 * i + 1], z = s.xyz[3 * i + 2];
+    s.xyz[3 * i] = -y * 100.0f;
+    s.xyz[3 * i + 1] = z * 100.0f;
+    s.xyz[3 * i + 2] = x * 100.0f;
+  }
+  const std::string tdtk = (dir_ / "scan_3dtk.pcd").string();
+  write_pcd(tdtk, pcd_from_scan(s), PcdEncoding::binary);
+  const fs::path a = dir_ / "metric", b = dir_ / "converted";
+  ASSERT_EQ(run("segment " + scan_ + " --method cupec --backend serial --out " + a.string()).status, 0);
+  const CliRun r = run("segment " + tdtk + " --3dtk-frame --method cupec --backend serial --out " +
+                       b.string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  const Scan la = read_scan((a / "labels.pcd").string());
+  const Scan lb = read_scan((b / "labels.pcd").string());
+  ASSERT_EQ(la.label.size(), lb.label.size());
+  EXPECT_EQ(la.label, lb.label);
+  EXPECT_FALSE(la.label.empty());
 }
 
 }  // namespace

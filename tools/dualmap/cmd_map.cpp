@@ -24,6 +24,7 @@ struct MapOptions {
   std::string method = "przybylski";
   DualMapOptions map;  // --resolution, --depth, --free-space, --max-range
   std::string poses;
+  bool from_3dtk_frame = false;  // --3dtk-frame: PCDs in 3DTK's frame and centimetres
   std::string out;
   uint64_t seed = 1;
   Exec exec;
@@ -48,7 +49,8 @@ void run(const MapOptions& o) {
     scans.push_back(sim::simulate_scan(rs, cfg, sim::sensor_pose(desc.sensor.position, desc.sensor.yaw_deg), o.exec));
     scans.back().source = "simulated:" + desc.name;
   }
-  for (const std::string& path : o.inputs) scans.push_back(read_scan(path));
+  for (const std::string& path : o.inputs)
+    scans.push_back(read_scan(path, ScanReadOptions{.label_field = {}, .from_3dtk_frame = o.from_3dtk_frame}));
   if (!o.poses.empty()) {
     const std::vector<Pose> poses = read_pose_list(o.poses);
     if (poses.size() != scans.size())
@@ -79,6 +81,8 @@ void add_map_command(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("map", "Build a dual map (planar meshes + octree occupancy map) from one or more scans");
   auto o = std::make_shared<MapOptions>();
   sub->add_option("inputs", o->inputs, "Scans (PCD, 3DTK .3d with its .pose, ...)");
+  sub->add_flag("--3dtk-frame", o->from_3dtk_frame,
+                "The PCDs are in 3DTK's frame and centimetres: convert them to metres, z up");
   sub->add_option("--scene", o->scene, "Simulate one scan of a built-in scene or scene JSON instead");
   sub->add_option("--method", o->method,
                   "Segmentation method (a registered one, or 'truth': the scan's own labels)")

@@ -23,6 +23,7 @@ namespace {
 struct SegmentArgs {
   std::string input, scene, method, out;
   uint64_t scene_seed = 1;
+  bool from_3dtk_frame = false;  // --3dtk-frame: a PCD in 3DTK's frame and centimetres
   SegmentOptions options;
   Exec exec;
 };
@@ -45,7 +46,7 @@ Scan load_input(const SegmentArgs& a, double& ms, std::string& stage) {
     scan.source = "simulated:" + desc.name;
     stage = "simulate";
   } else {
-    scan = read_scan(a.input);
+    scan = read_scan(a.input, ScanReadOptions{.label_field = {}, .from_3dtk_frame = a.from_3dtk_frame});
     stage = "read";
   }
   ms = ms_since(t0);
@@ -99,6 +100,9 @@ void add_segment_command(CLI::App& app) {
       "DIR/labels.pcd, DIR/surfels.json, DIR/segments.ply and DIR/segments.png");
   auto a = std::make_shared<SegmentArgs>();
   sub->add_option("input", a->input, "Scan file: .pcd or 3DTK .3d (with its .pose)");
+  sub->add_flag("--3dtk-frame", a->from_3dtk_frame,
+                "The PCD is in 3DTK's frame and centimetres (x right, y up, z forward): convert "
+                "it to metres, z up (README 'Frames and units')");
   sub->add_option("--scene", a->scene, "Simulate this built-in scene (or JSON scene file) instead");
   sub->add_option("--scene-seed", a->scene_seed, "Seed of the simulated scan (with --scene)")
       ->capture_default_str();
