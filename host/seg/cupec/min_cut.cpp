@@ -1,26 +1,15 @@
 #include "host/seg/cupec/min_cut.hpp"
 
+#include "host/seg/cupec/cut_roles.hpp"
+
 namespace dualmap::cupec {
 namespace {
 
-enum Role : uint8_t { kF, kF2, kGi, kOther };
-
-struct Graph {
-  State& s;
-  int32_t f, fp, ci;
-  const Plane& sep;
-
-  Role role(int v) const {
-    if (s.seg[v] == f) return kF;
-    if (s.in_g.contains(v)) return s.comp.get(v, -1) == ci ? kGi : kOther;
-    return s.seg[v] == fp ? kF2 : kOther;
-  }
-  bool side(int v) const { return s.distance(sep, v) >= 0.0; }
-  /// Residual capacity of the directed edge (v, v + delta[k]): cost (1 same side, 0 across)
+struct Graph : CutRoles {
+  /// Residual capacity of the directed edge (v, v + delta[k]): its cut cost (the capacity)
   /// minus the flow already on it.
   int residual(int v, int k) const {
-    const int cap = side(v) == side(v + s.delta[k]) ? 1 : 0;
-    return cap - s.flow[6 * static_cast<size_t>(v) + k];
+    return cost(v, v + s.delta[k]) - s.flow[6 * static_cast<size_t>(v) + k];
   }
 };
 
@@ -28,7 +17,7 @@ struct Graph {
 
 int min_cut_component(State& s, int32_t f, int32_t fp, int32_t ci, const std::vector<int32_t>& gi,
                       const Plane& sep, std::vector<int32_t>& moved) {
-  Graph g{s, f, fp, ci, sep};
+  Graph g{{s, f, fp, ci, sep}};
   // Sources: F's vertices next to G_i (F is one terminal, so edges inside F need no capacity).
   std::vector<int32_t>& sources = s.list_d;
   sources.clear();
@@ -39,7 +28,7 @@ int min_cut_component(State& s, int32_t f, int32_t fp, int32_t ci, const std::ve
     });
   // An edge the flow may use from v: into G_i, or from G_i into F'' (the sinks).
   auto usable = [&](int v, int u) {
-    const Role ru = g.role(u);
+    const CutRole ru = g.role(u);
     return ru == kGi || (ru == kF2 && g.role(v) == kGi);
   };
   std::vector<int32_t>& q = s.queue;

@@ -1,5 +1,6 @@
 #include "host/seg/cupec/wave_cut.hpp"
 
+#include "host/seg/cupec/cut_roles.hpp"
 #include "host/seg/cupec/min_cut.hpp"
 
 #include <climits>
@@ -9,8 +10,6 @@
 namespace dualmap::cupec {
 namespace {
 
-// Roles of the vertices around G_i: F, F'' = F' \ G, G_i itself, or anything else.
-enum Role : uint8_t { kF, kF2, kGi, kOther };
 
 // The mesh's triangles, identified as t = 2 * cell + (0 upper, 1 lower) with cell = r*cols+c:
 //   upper(r,c) = (r,c) (r,c+1) (r+1,c+1)      lower(r,c) = (r,c) (r+1,c) (r+1,c+1)
@@ -20,22 +19,10 @@ enum Role : uint8_t { kF, kF2, kGi, kOther };
 constexpr int kWedgeCell[6][2] = {{0, 0}, {0, 0}, {0, -1}, {-1, -1}, {-1, -1}, {-1, 0}};
 constexpr int kWedgeLower[6] = {0, 1, 0, 1, 0, 1};
 
-struct Cut {
-  State& s;
-  int32_t f, fp, ci;
-  const Plane& sep;
-
-  Role role(int v) const {
-    if (s.seg[v] == f) return kF;
-    if (s.in_g.contains(v)) return s.comp.get(v, -1) == ci ? kGi : kOther;
-    return s.seg[v] == fp ? kF2 : kOther;
-  }
-  bool side(int v) const { return s.distance(sep, v) >= 0.0; }
-  /// Cut cost of edge (a, b): 0 when the separation plane separates its ends, else 1.
-  int cost(int a, int b) const { return side(a) != side(b) ? 0 : 1; }
+struct Cut : CutRoles {
   /// An edge the cut may cross: not inside F and not inside F''.
   bool crossable(int a, int b) const {
-    const Role ra = role(a), rb = role(b);
+    const CutRole ra = role(a), rb = role(b);
     return !(ra == rb && (ra == kF || ra == kF2));
   }
   /// Triangle id of wedge k at v, -1 when outside the grid or not a valid mesh triangle.
@@ -60,7 +47,7 @@ struct Cut {
     corners(t, v);
     bool has_gi = false;
     for (int x : v) {
-      const Role r = role(x);
+      const CutRole r = role(x);
       if (r == kOther) return false;
       has_gi |= r == kGi;
     }
@@ -106,7 +93,7 @@ int neighbour_dir(const State& s, int a, int b) {
 CutKind cut_component(State& s, int32_t f, int32_t fp, int32_t ci, const std::vector<int32_t>& gi,
                       const Plane& sep, bool parallel, const Plane& plane_f,
                       const Plane& plane_fp, std::vector<int32_t>& moved) {
-  Cut cut{s, f, fp, ci, sep};
+  Cut cut{{s, f, fp, ci, sep}};
   std::vector<int32_t>& q = s.queue;
 
   if (parallel) {
@@ -153,7 +140,7 @@ CutKind cut_component(State& s, int32_t f, int32_t fp, int32_t ci, const std::ve
     s.for_each_neighbour(g, [&](int u, int) { consider(u); });
   }
   auto edge_class = [&](int v, int k) {  // 0 open, 1 F-F, 2 F''-F''
-    const Role a = cut.role(v), b = cut.role(v + s.delta[k]);
+    const CutRole a = cut.role(v), b = cut.role(v + s.delta[k]);
     if (a == b && a == kF) return 1;
     if (a == b && a == kF2) return 2;
     return 0;
