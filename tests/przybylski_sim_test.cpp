@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
 #include <memory>
+#include <set>
 
 #include "planes_ply_check.hpp"
 #include "host/eval/segcomp.hpp"
@@ -142,6 +145,70 @@ TEST(PrzybylskiSeams, OfficePlanesPlyIsValidAndTheSeamsAreClosed) {
     SimplifyParams open;
     open.close_seams = false;
     EXPECT_EQ(simplify_planes(r.mesh, r.seg, xyz, mode, open).seam_count(), 0u);
+  }
+}
+
+/// Undirected edges of `tri` as (lower, higher) vertex index pairs.
+std::set<std::pair<uint32_t, uint32_t>> edges_of(const std::vector<uint32_t>& tri) {
+  std::set<std::pair<uint32_t, uint32_t>> e;
+  for (size_t t = 0; t + 2 < tri.size(); t += 3)
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = tri[t + k], b = tri[t + (k + 1) % 3];
+      e.insert({std::min(a, b), std::max(a, b)});
+    }
+  return e;
+}
+
+using Point3 = std::array<float, 3>;
+Point3 vertex_at(const PlanarMesh& pm, uint32_t v) {
+  return {pm.xyz[3 * v], pm.xyz[3 * v + 1], pm.xyz[3 * v + 2]};
+}
+
+/// The seam triangles' edges that a planar triangle shares (same two vertex indices), as
+/// coordinate pairs: where the planar surface and its seams are stitched together.
+std::set<std::pair<Point3, Point3>> stitched_edges(const PlanarMesh& pm) {
+  const auto planar = edges_of(pm.tri);
+  std::set<std::pair<Point3, Point3>> out;
+  for (const auto& [a, b] : edges_of(pm.seam_tri))
+    if (planar.count({a, b})) {
+      const Point3 pa = vertex_at(pm, a), pb = vertex_at(pm, b);
+      out.insert({std::min(pa, pb), std::max(pa, pb)});
+    }
+  return out;
+}
+
+std::multiset<std::array<Point3, 3>> seam_faces(const PlanarMesh& pm) {
+  std::multiset<std::array<Point3, 3>> out;
+  for (size_t t = 0; t + 2 < pm.seam_tri.size(); t += 3) {
+    std::array<Point3, 3> f{vertex_at(pm, pm.seam_tri[t]), vertex_at(pm, pm.seam_tri[t + 1]),
+                            vertex_at(pm, pm.seam_tri[t + 2])};
+    std::sort(f.begin(), f.end());
+    out.insert(f);
+  }
+  return out;
+}
+
+// Oracle: mode none keeps every grid triangle, so there each seam triangle shares its edges
+// with the planar triangles beside it. The simplified modes must keep the same seams and stitch
+// them to the planar triangles along the same edges, with shared vertex indices: no crack.
+TEST(PrzybylskiSeams, SimplifiedModesShareTheSeamEdgesWithThePlanarTriangles) {
+  for (const char* scene : {"office", "room"}) {
+    const SceneRun r = segment(scene, 1);
+    const std::vector<float> xyz = refine_segments(Exec{}, r.scan, r.mesh, r.seg);
+    const PlanarMesh plain = simplify_planes(r.mesh, r.seg, xyz, SimplifyMode::None);
+    const auto expected = stitched_edges(plain);
+    ASSERT_GT(expected.size(), 100u) << scene;
+    for (SimplifyMode mode : {SimplifyMode::Squares, SimplifyMode::Polygon}) {
+      const PlanarMesh pm = simplify_planes(r.mesh, r.seg, xyz, mode, {}, Exec{Backend::Tbb, 2});
+      EXPECT_EQ(seam_faces(pm), seam_faces(plain)) << scene << " " << simplify_mode_name(mode);
+      const auto got = stitched_edges(pm);
+      size_t missing = 0;
+      for (const auto& e : expected) missing += !got.count(e);
+      std::cout << scene << " " << simplify_mode_name(mode) << ": " << pm.seam_count()
+                << " seam triangles, " << expected.size() - missing << " of " << expected.size()
+                << " seam edges shared with planar triangles\n";
+      EXPECT_EQ(missing, 0u) << scene << " " << simplify_mode_name(mode);
+    }
   }
 }
 

@@ -66,8 +66,16 @@ class MeshBuilder {
   PlanarMesh out_;
 };
 
-/// Adds the seam triangles of `seg` over `mesh` (positions `xyz`, as the builder's) that are at
-/// least params.seam_min_height high (PlanarMesh::seam_tri).
+/// The seam triangles of `seg` over `mesh` (positions `xyz`) that are at least
+/// params.seam_min_height high, as grid-vertex triples (none when !params.close_seams).
+std::vector<size_t> seam_triangles(const Mesh& mesh, const Segmentation& seg,
+                                   const std::vector<float>& xyz, const SimplifyParams& params);
+
+/// Adds seam triangles (grid-vertex triples from seam_triangles()) to `out`.
+void add_seams(MeshBuilder& out, const std::vector<size_t>& seams);
+
+/// Adds the seam triangles of `seg` over `mesh` (positions `xyz`, as the builder's)
+/// (PlanarMesh::seam_tri).
 void add_seams(MeshBuilder& out, const Mesh& mesh, const Segmentation& seg,
                const std::vector<float>& xyz, const SimplifyParams& params);
 

@@ -123,9 +123,12 @@ bool contains(const IndexLoop& loop, int cols, double x, double y) {
 }
 
 /// Grid-vertex triangles of one segment k from its boundary half-edges e[0..count).
+/// Vertices with pinned[g] set (those of seam triangles) are kept by the simplification, so
+/// the seams share them with the planar triangles.
 void segment_triangles(const Mesh& mesh, const Segmentation& seg, const std::vector<float>& xyz,
-                       const SimplifyParams& params, const HalfEdge* e, size_t count,
-                       std::vector<int32_t>& first_out, std::vector<size_t>& tris) {
+                       const SimplifyParams& params, const std::vector<char>& pinned,
+                       const HalfEdge* e, size_t count, std::vector<int32_t>& first_out,
+                       std::vector<size_t>& tris) {
   const int32_t k = e[0].segment;
   const std::vector<IndexLoop> loops = trace_loops(e, count, mesh.cols, first_out);
   // Plane coordinates (u, v), oriented so that the largest outer loop runs counter-clockwise.
@@ -137,7 +140,7 @@ void segment_triangles(const Mesh& mesh, const Segmentation& seg, const std::vec
     l.reserve(il.v.size());
     for (uint32_t g : il.v) {
       const Eigen::Vector3d p(xyz[3 * g], xyz[3 * g + 1], xyz[3 * g + 2]);
-      l.push_back({Eigen::Vector2d(p.dot(uu), p.dot(vv)), g});
+      l.push_back({Eigen::Vector2d(p.dot(uu), p.dot(vv)), g, pinned[g] != 0});
     }
     return l;
   };
@@ -256,13 +259,19 @@ PlanarMesh polygons(const Mesh& mesh, const Segmentation& seg, const std::vector
     if (i == 0 || edges[i].segment != edges[i - 1].segment) lo.push_back(i);
   lo.push_back(edges.size());
   const size_t runs = lo.size() - 1;
+  // The seams are built on grid vertices: their vertices stay in the simplified boundaries,
+  // so each seam triangle shares its vertices (and its edges along a segment's boundary) with
+  // the planar triangles beside it.
+  const std::vector<size_t> seams = seam_triangles(mesh, seg, xyz, params);
+  std::vector<char> pinned(xyz.size() / 3, 0);
+  for (size_t g : seams) pinned[g] = 1;
   // One task per segment; the triangles are then added in segment order (deterministic).
   std::vector<std::vector<size_t>> tris(runs);
   const size_t n = xyz.size() / 3;
   tbb::enumerable_thread_specific<std::vector<int32_t>> first_out(
       [n] { return std::vector<int32_t>(n, -1); });
   przybylski::parallel_for_tasks(exec, runs, [&](size_t r) {
-    segment_triangles(mesh, seg, xyz, params, &edges[lo[r]], lo[r + 1] - lo[r],
+    segment_triangles(mesh, seg, xyz, params, pinned, &edges[lo[r]], lo[r + 1] - lo[r],
                       first_out.local(), tris[r]);
   });
   for (size_t r = 0; r < runs; ++r) {
@@ -270,7 +279,7 @@ PlanarMesh polygons(const Mesh& mesh, const Segmentation& seg, const std::vector
     for (size_t t = 0; t + 2 < tris[r].size(); t += 3)
       out.add_grid_triangle(tris[r][t], tris[r][t + 1], tris[r][t + 2], k);
   }
-  add_seams(out, mesh, seg, xyz, params);
+  add_seams(out, seams);
   return out.take();
 }
 

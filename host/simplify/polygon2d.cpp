@@ -181,8 +181,21 @@ Loop simplify_loop(const Loop& loop, double tol) {
   }
   std::vector<char> keep(n, 0);
   keep[0] = keep[far] = 1;
-  dp_chain(loop, 0, far, tol, keep);
-  dp_chain(loop, far, 0, tol, keep);
+  size_t anchors = 0;
+  for (size_t i = 0; i < n; ++i) {
+    keep[i] |= loop[i].pinned;
+    anchors += keep[i];
+  }
+  if (anchors == 2) {
+    dp_chain(loop, 0, far, tol, keep);
+    dp_chain(loop, far, 0, tol, keep);
+  } else {  // pinned vertices split the loop into chains, each simplified between its ends
+    std::vector<size_t> kept;
+    for (size_t i = 0; i < n; ++i)
+      if (keep[i]) kept.push_back(i);
+    for (size_t j = 0; j < kept.size(); ++j)
+      dp_chain(loop, kept[j], kept[(j + 1) % kept.size()], tol, keep);
+  }
   Loop out;
   for (size_t i = 0; i < n; ++i)
     if (keep[i]) out.push_back(loop[i]);

@@ -11,14 +11,16 @@ namespace dualmap::simplify_detail {
 struct LoopVertex {
   Eigen::Vector2d p;
   size_t id;
+  bool pinned = false;  ///< simplify_loop keeps it (a vertex shared with a seam triangle)
 };
 using Loop = std::vector<LoopVertex>;
 
 /// Twice the signed area (positive = counter-clockwise).
 double signed_area2(const Loop& loop);
 
-/// Douglas-Peucker on a closed loop: keeps vertex 0 and the vertex farthest from it, and every
-/// vertex farther than tol from the chord of the kept ones around it. Never returns fewer than
+/// Douglas-Peucker on a closed loop: keeps vertex 0, the vertex farthest from it and every
+/// pinned vertex, and every vertex farther than tol from the chord of the kept ones around it
+/// (each chain between consecutive kept vertices is simplified on its own). Never returns fewer than
 /// 3 vertices for a loop of 3 or more unless every vertex is within tol of one chord (then 2).
 Loop simplify_loop(const Loop& loop, double tol);
 

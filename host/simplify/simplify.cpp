@@ -56,9 +56,10 @@ PlanarMesh plain(const Mesh& mesh, const Segmentation& seg, const std::vector<fl
   return out.take();
 }
 
-void add_seams(MeshBuilder& out, const Mesh& mesh, const Segmentation& seg,
-               const std::vector<float>& xyz, const SimplifyParams& params) {
-  if (!params.close_seams) return;
+std::vector<size_t> seam_triangles(const Mesh& mesh, const Segmentation& seg,
+                                   const std::vector<float>& xyz, const SimplifyParams& params) {
+  std::vector<size_t> seams;
+  if (!params.close_seams) return seams;
   const size_t cols = static_cast<size_t>(mesh.cols);
   auto at = [&](size_t g) { return Eigen::Vector3d(xyz[3 * g], xyz[3 * g + 1], xyz[3 * g + 2]); };
   for (int r = 0; r + 1 < mesh.rows; ++r)
@@ -73,9 +74,20 @@ void add_seams(MeshBuilder& out, const Mesh& mesh, const Segmentation& seg,
         const double area2 = (pb - pa).cross(pd - pa).norm();
         const double longest = std::max({(pb - pa).norm(), (pd - pa).norm(), (pd - pb).norm()});
         if (!(longest > 0) || !(area2 / longest >= params.seam_min_height)) continue;
-        out.add_seam_triangle(a, b, d);
+        seams.insert(seams.end(), {a, b, d});
       }
     }
+  return seams;
+}
+
+void add_seams(MeshBuilder& out, const std::vector<size_t>& seams) {
+  for (size_t t = 0; t + 2 < seams.size(); t += 3)
+    out.add_seam_triangle(seams[t], seams[t + 1], seams[t + 2]);
+}
+
+void add_seams(MeshBuilder& out, const Mesh& mesh, const Segmentation& seg,
+               const std::vector<float>& xyz, const SimplifyParams& params) {
+  add_seams(out, seam_triangles(mesh, seg, xyz, params));
 }
 
 }  // namespace simplify_detail

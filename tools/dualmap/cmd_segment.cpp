@@ -83,8 +83,9 @@ void run_segment(const SegmentArgs& a) {
                 ("simplify " + a.options.simplify).c_str(), res.planes->simplify_ms);
   std::printf("  %-22s %9.2f\n", "write outputs", write_ms);
   if (res.planes)
-    std::printf("planar triangles: %zu -> %zu (--simplify %s)\n", res.planes->triangles_before,
-                res.planes->planes.triangle_count(), a.options.simplify.c_str());
+    std::printf("planar triangles: %zu -> %zu (--simplify %s), seam triangles: %zu\n",
+                res.planes->triangles_before, res.planes->planes.triangle_count(),
+                a.options.simplify.c_str(), res.planes->planes.seam_count());
   std::printf("wrote");
   for (size_t i = 0; i < paths.size(); ++i)
     std::printf("%s %s", i ? "," : "", paths[i].c_str());
