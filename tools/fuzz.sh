@@ -6,6 +6,9 @@
 #   bash tools/fuzz.sh [SECONDS] [TARGET...]     TARGET: pcd threedtk threedtk_pose ply scene_json pose_list
 # Logs: build-fuzz/logs/TARGET.log; grown corpora: build-fuzz/corpus/TARGET; crashes:
 # build-fuzz/artifacts/TARGET-*. Exit code 1 when any target found something.
+# FUZZ_UNIT_TIMEOUT (seconds, default 20) is libFuzzer's per-input wall-clock limit: raise it on a
+# loaded machine, where a niced run can wait that long for a core (an input that needed 0.25 s of
+# CPU was reported as a 27 s "timeout" at load 12).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 secs=${1:-600}
@@ -25,7 +28,7 @@ mkdir -p "$b/logs" "$b/artifacts"
 run_one() {
   local t=$1
   mkdir -p "$b/corpus/$t"
-  nice -n 10 "$b/tests/fuzz/fuzz_$t" -max_total_time="$secs" -max_len=16384 -timeout=20 \
+  nice -n 10 "$b/tests/fuzz/fuzz_$t" -max_total_time="$secs" -max_len=16384 -timeout="${FUZZ_UNIT_TIMEOUT:-20}" \
     -rss_limit_mb=2560 -print_final_stats=1 -artifact_prefix="$b/artifacts/$t-" \
     "$b/corpus/$t" "$b/seeds/${seeds[$t]}" >"$b/logs/$t.log" 2>&1 || true
 }
