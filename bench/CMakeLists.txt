@@ -6,6 +6,9 @@ foreach(src ${BENCH_SOURCES})
   add_executable(bench_${name} ${src})
   target_link_libraries(bench_${name} PRIVATE dualmap_host benchmark::benchmark)
   dualmap_target_options(bench_${name})
+  # Benchmarks on real scans find them here (as tests do: tests/CMakeLists.txt).
+  target_compile_definitions(bench_${name} PRIVATE
+    DUALMAP_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 endforeach()
 # bench_octree runs OctoMap's OcTree::insertPointCloud beside ours when liboctomap is installed.
 find_package(octomap QUIET)

@@ -89,10 +89,9 @@ BENCHMARK(BM_CupecOffice181x361TriangleNormals)
     ->UseRealTime();
 
 void BM_CupecTableSceneMug(benchmark::State& state) {
-  // The data sits beside the checkout: <source>/../shared/data/real (found from this file).
-  const std::string path = (std::filesystem::path(__FILE__).parent_path().parent_path() /
-                            "../shared/data/real/table_scene_mug_stereo_textured.pcd")
-                               .string();
+  // The data sits beside the checkout: <source>/../shared/data/real (bench/CMakeLists.txt).
+  const std::string path =
+      std::string(DUALMAP_SHARED_DATA_DIR) + "/real/table_scene_mug_stereo_textured.pcd";
   if (!std::filesystem::exists(path)) {
     state.SkipWithError("table_scene_mug_stereo_textured.pcd absent");
     return;
