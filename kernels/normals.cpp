@@ -8,6 +8,7 @@
 #endif
 #include "kernels/mesh_rows.hpp"
 #include "kernels/normals_element.hpp"
+#include "kernels/normals_pca_rows.hpp"
 
 namespace dualmap {
 
@@ -56,16 +57,16 @@ Normals estimate_normals(const Exec& exec, const Scan& scan, const Mesh& mesh,
     });
     return out;
   }
-  const gpu::NormalParamsGpu prm = normal_params_gpu(scan, params);
-  const float* xyz = scan.xyz.data();
-  const uint8_t* tri = mesh.tri.data();
-  const uint8_t* nbr = mesh.nbr.data();
-  float* n = out.n.data();
-  float* planarity = out.planarity.data();
-  detail::for_each_cell(exec, scan.rows, scan.cols, [&](gpu::uint r, gpu::uint c, size_t i) {
-    gpu::vec3 ni;
-    gpu::normal_at(xyz, tri, nbr, r, c, prm, ni, planarity[i]);
-    gpu::store_point(n, static_cast<gpu::uint>(i), ni);
+  // Row loops: window moments in lanes, the element function where a window is not full
+  // (kernels/normals_pca_rows.hpp; same bits as gpu::normal_at).
+  detail::PcaRowArgs a;
+  a.xyz = scan.xyz.data();
+  a.nbr = mesh.nbr.data();
+  a.prm = normal_params_gpu(scan, params);
+  a.normal = out.n.data();
+  a.planarity = out.planarity.data();
+  detail::for_each_row_block(exec, scan.rows, scan.cols, [&](int r0, int r1) {
+    detail::run_pca_row_block(a, r0, r1);
   });
   return out;
 }
