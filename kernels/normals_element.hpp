@@ -170,14 +170,12 @@ inline void pca_window_reach(const uint8_t* nbr, uint r, uint c, NormalParamsGpu
   }
 }
 
-/// The end of the PCA method at vertex p from the sums over its `count` window points of
-/// d = point - p (s = sum d, m = sum d d^T, in the window's row-major order): covariance,
-/// closed-form eigen-solve, orientation and planarity, or NaN (see normal_pca). Shared by
-/// normal_pca and the CPU row loop (kernels/normals_pca_rows.hpp), so both give the same bits.
-inline void pca_normal_from_sums(vec3 s, Sym3 m, uint count, vec3 p, NormalParamsGpu prm,
-                                 vec3& n_out, float& planarity_out) {
-  n_out = {nan_value(), nan_value(), nan_value()};
-  planarity_out = nan_value();
+/// PCA eigen-solve from the sums over `count` window points of d = point - centre (s = sum d,
+/// m = sum d d^T, in the window's row-major order): covariance C = m - mean s^T, scaled to
+/// max |entry| = 1 so the closed form neither under- nor overflows, its eigenvalues ev
+/// (ascending) and unit eigenvector n of the smallest. False (no normal) for a zero or
+/// non-finite covariance, a collinear set (rank <= 1) or no unique direction.
+inline bool pca_eigen(vec3 s, Sym3 m, uint count, vec3& n, vec3& ev) {
   const vec3 mean = s * (1.0f / float(count));
   m.a00 = m.a00 - mean.x * s.x;
   m.a01 = m.a01 - mean.x * s.y;
@@ -185,20 +183,36 @@ inline void pca_normal_from_sums(vec3 s, Sym3 m, uint count, vec3 p, NormalParam
   m.a11 = m.a11 - mean.y * s.y;
   m.a12 = m.a12 - mean.y * s.z;
   m.a22 = m.a22 - mean.z * s.z;
-  // Scale to max |entry| = 1 so the closed form neither under- nor overflows.
   const float big = max_of(max_of(max_of(std::fabs(m.a00), std::fabs(m.a11)),
                                   max_of(std::fabs(m.a22), std::fabs(m.a01))),
                            max_of(std::fabs(m.a02), std::fabs(m.a12)));
-  if (!(big > 0.0f) || !(big < 3.0e38f)) return;
+  if (!(big > 0.0f) || !(big < 3.0e38f)) return false;
   const float sc = 1.0f / big;
   m = Sym3{m.a00 * sc, m.a01 * sc, m.a02 * sc, m.a11 * sc, m.a12 * sc, m.a22 * sc};
-  const vec3 ev = sym3_eigenvalues(m);
-  if (!(ev.y > 1.0e-5f * ev.z)) return;  // collinear (rank <= 1): no plane
-  const vec3 n = sym3_eigenvector(m, ev.x);
-  if (!(dot(n, n) > 0.0f)) return;
+  ev = sym3_eigenvalues(m);
+  if (!(ev.y > 1.0e-5f * ev.z)) return false;  // collinear (rank <= 1): no plane
+  n = sym3_eigenvector(m, ev.x);
+  return dot(n, n) > 0.0f;
+}
+
+/// The PCA normal at vertex p from pca_eigen's n and ev: n oriented toward the sensor and
+/// planarity l0 / (l0 + l1 + l2).
+inline void pca_finish(vec3 n, vec3 ev, vec3 p, NormalParamsGpu prm, vec3& n_out,
+                       float& planarity_out) {
   n_out = orient_toward(n, p, vec3{prm.origin_x, prm.origin_y, prm.origin_z});
   const float l0 = max_of(ev.x, 0.0f);
   planarity_out = l0 / (l0 + ev.y + ev.z);
+}
+
+/// The end of the PCA method at vertex p from the window sums (pca_eigen, pca_finish), or NaN.
+/// Shared by normal_pca and the CPU row loop (kernels/normals_pca_rows.hpp), so both give the
+/// same bits.
+inline void pca_normal_from_sums(vec3 s, Sym3 m, uint count, vec3 p, NormalParamsGpu prm,
+                                 vec3& n_out, float& planarity_out) {
+  n_out = {nan_value(), nan_value(), nan_value()};
+  planarity_out = nan_value();
+  vec3 n, ev;
+  if (pca_eigen(s, m, count, n, ev)) pca_finish(n, ev, p, prm, n_out, planarity_out);
 }
 
 /// PCA method at vertex (r, c): the window x window cells centred on it, restricted to the

@@ -1,6 +1,9 @@
 // CPU row loop of the PCA normals; see kernels/normals_pca_rows.hpp.
 #include "kernels/normals_pca_rows.hpp"
 
+#include <immintrin.h>
+
+#include <cmath>
 #include <cstring>
 #include <vector>
 
@@ -22,6 +25,101 @@ typedef float Lanes __attribute__((vector_size(kLanes * sizeof(float))));
     std::memcpy(&v_, (p), sizeof v_); \
     v_;                       \
   })
+
+/// Four lanes of floats / of comparison masks (GCC vector extensions, SSE2 registers).
+typedef float F4 __attribute__((vector_size(16)));
+typedef int32_t I4 __attribute__((vector_size(16)));
+
+inline F4 splat(float x) { return F4{x, x, x, x}; }
+inline F4 abs4(F4 a) { return (F4)((I4)a & 0x7fffffff); }
+inline F4 max4(F4 a, F4 b) { return a > b ? a : b; }  // max_of, lane by lane
+inline F4 sqrt4(F4 a) { return _mm_sqrt_ps(a); }       // correctly rounded, as std::sqrt
+
+/// gpu::pca_eigen (with sym3_eigenvalues and sym3_eigenvector) for four windows at once: the same IEEE operations in the same order, each
+/// early return a lane mask; acos and cos are the library's, called per lane.
+struct PcaEigen4 {
+  F4 nx, ny, nz, e0, e1, e2;
+  I4 ok;
+};
+
+inline PcaEigen4 pca_eigen4(F4 sx, F4 sy, F4 sz, F4 a00, F4 a01, F4 a02, F4 a11, F4 a12,
+                            F4 a22, float count) {
+  const F4 inv = splat(1.0f / count);
+  const F4 mx = sx * inv, my = sy * inv, mz = sz * inv;
+  a00 = a00 - mx * sx;
+  a01 = a01 - mx * sy;
+  a02 = a02 - mx * sz;
+  a11 = a11 - my * sy;
+  a12 = a12 - my * sz;
+  a22 = a22 - mz * sz;
+  const F4 big = max4(max4(max4(abs4(a00), abs4(a11)), max4(abs4(a22), abs4(a01))),
+                      max4(abs4(a02), abs4(a12)));
+  I4 ok = (big > splat(0.0f)) & (big < splat(3.0e38f));
+  const F4 sc = splat(1.0f) / big;
+  a00 = a00 * sc;
+  a01 = a01 * sc;
+  a02 = a02 * sc;
+  a11 = a11 * sc;
+  a12 = a12 * sc;
+  a22 = a22 * sc;
+  // sym3_eigenvalues
+  const F4 q = (a00 + a11 + a22) / splat(3.0f);
+  const F4 b00 = a00 - q, b11 = a11 - q, b22 = a22 - q;
+  const F4 off = a01 * a01 + a02 * a02 + a12 * a12;
+  const F4 p2 = b00 * b00 + b11 * b11 + b22 * b22 + splat(2.0f) * off;
+  const I4 spread = p2 > splat(0.0f);
+  const F4 p = sqrt4(p2 / splat(6.0f));
+  const F4 det = b00 * (b11 * b22 - a12 * a12) - a01 * (a01 * b22 - a12 * a02) +
+                 a02 * (a01 * a12 - b11 * a02);
+  F4 r = det / (splat(2.0f) * p * p * p);
+  r = r < splat(-1.0f) ? splat(-1.0f) : (r > splat(1.0f) ? splat(1.0f) : r);
+  F4 c_max, c_min;
+  for (int k = 0; k < 4; ++k) {
+    const float phi = std::acos(r[k]) / 3.0f;
+    c_max[k] = std::cos(phi);
+    c_min[k] = std::cos(phi + 2.0943951023931953f);
+  }
+  const F4 l_max = q + splat(2.0f) * p * c_max;
+  const F4 l_min = q + splat(2.0f) * p * c_min;
+  const F4 l_mid = splat(3.0f) * q - l_max - l_min;
+  const F4 mid_lo = l_mid > l_min ? l_mid : l_min;
+  PcaEigen4 out;
+  out.e0 = spread ? l_min : q;
+  out.e1 = spread ? (mid_lo < l_max ? mid_lo : l_max) : q;
+  out.e2 = spread ? l_max : q;
+  ok &= out.e1 > splat(1.0e-5f) * out.e2;
+  // sym3_eigenvector(m, e0)
+  const F4 lam = out.e0;
+  const F4 r0x = a00 - lam, r0y = a01, r0z = a02;
+  const F4 r1x = a01, r1y = a11 - lam, r1z = a12;
+  const F4 r2x = a02, r2y = a12, r2z = a22 - lam;
+  const F4 c01x = r0y * r1z - r0z * r1y, c01y = r0z * r1x - r0x * r1z, c01z = r0x * r1y - r0y * r1x;
+  const F4 c02x = r0y * r2z - r0z * r2y, c02y = r0z * r2x - r0x * r2z, c02z = r0x * r2y - r0y * r2x;
+  const F4 c12x = r1y * r2z - r1z * r2y, c12y = r1z * r2x - r1x * r2z, c12z = r1x * r2y - r1y * r2x;
+  const F4 d01 = c01x * c01x + c01y * c01y + c01z * c01z;
+  const F4 d02 = c02x * c02x + c02y * c02y + c02z * c02z;
+  const F4 d12 = c12x * c12x + c12y * c12y + c12z * c12z;
+  F4 bx = c01x, by = c01y, bz = c01z, db = d01;
+  I4 t = d02 > db;
+  bx = t ? c02x : bx;
+  by = t ? c02y : by;
+  bz = t ? c02z : bz;
+  db = t ? d02 : db;
+  t = d12 > db;
+  bx = t ? c12x : bx;
+  by = t ? c12y : by;
+  bz = t ? c12z : bz;
+  db = t ? d12 : db;
+  const I4 has = db > splat(0.0f);
+  const F4 inv_len = splat(1.0f) / sqrt4(db);
+  const F4 zero = splat(0.0f);
+  out.nx = has ? bx * inv_len : zero;
+  out.ny = has ? by * inv_len : zero;
+  out.nz = has ? bz * inv_len : zero;
+  ok &= (out.nx * out.nx + out.ny * out.ny + out.nz * out.nz) > zero;
+  out.ok = ok;
+  return out;
+}
 
 /// Per-thread scratch, grown once and reused across calls.
 struct Scratch {
@@ -138,19 +236,40 @@ void run_pca_row_block(const PcaRowArgs& a, int r0, int r1) {
           m22 = m22 + dz * dz;
         }
       }
-      for (int k = 0; k < kLanes; ++k) {
-        const vec3 p{px[k], py[k], pz[k]};
-        gpu::vec3 n;
-        if (!gpu::all_finite(p)) {  // normal_at: an invalid vertex has no normal
-          gpu::normal_at(xyz, nullptr, nbr, static_cast<gpu::uint>(r),
-                         static_cast<gpu::uint>(c + k), prm, n, a.planarity[row_i + c + k]);
-          gpu::store_point(a.normal, static_cast<gpu::uint>(row_i + c + k), n);
-          continue;
+      // The end of normal_pca in two groups of four lanes (pca_eigen4), then pca_finish per lane.
+      float acc[12][kLanes];
+      std::memcpy(acc[0], &sx, sizeof sx);
+      std::memcpy(acc[1], &sy, sizeof sy);
+      std::memcpy(acc[2], &sz, sizeof sz);
+      std::memcpy(acc[3], &m00, sizeof m00);
+      std::memcpy(acc[4], &m01, sizeof m01);
+      std::memcpy(acc[5], &m02, sizeof m02);
+      std::memcpy(acc[6], &m11, sizeof m11);
+      std::memcpy(acc[7], &m12, sizeof m12);
+      std::memcpy(acc[8], &m22, sizeof m22);
+      std::memcpy(acc[9], &px, sizeof px);
+      std::memcpy(acc[10], &py, sizeof py);
+      std::memcpy(acc[11], &pz, sizeof pz);
+      for (int g = 0; g < kLanes; g += 4) {
+        F4 v[9];
+        for (int j = 0; j < 9; ++j) std::memcpy(&v[j], acc[j] + g, sizeof(F4));
+        const PcaEigen4 e = pca_eigen4(v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8],
+                                       float(w * w));
+        for (int k = 0; k < 4; ++k) {
+          const size_t i = row_i + c + g + k;
+          const vec3 p{acc[9][g + k], acc[10][g + k], acc[11][g + k]};
+          gpu::vec3 n = {gpu::nan_value(), gpu::nan_value(), gpu::nan_value()};
+          float pl = gpu::nan_value();
+          if (!gpu::all_finite(p)) {  // normal_at: an invalid vertex has no normal
+            gpu::normal_at(xyz, nullptr, nbr, static_cast<gpu::uint>(r),
+                           static_cast<gpu::uint>(c + g + k), prm, n, pl);
+          } else if (e.ok[k]) {
+            gpu::pca_finish(vec3{e.nx[k], e.ny[k], e.nz[k]}, vec3{e.e0[k], e.e1[k], e.e2[k]}, p,
+                            prm, n, pl);
+          }
+          a.planarity[i] = pl;
+          gpu::store_point(a.normal, static_cast<gpu::uint>(i), n);
         }
-        const gpu::Sym3 m{m00[k], m01[k], m02[k], m11[k], m12[k], m22[k]};
-        gpu::pca_normal_from_sums(vec3{sx[k], sy[k], sz[k]}, m, gpu::uint(w * w), p, prm, n,
-                                  a.planarity[row_i + c + k]);
-        gpu::store_point(a.normal, static_cast<gpu::uint>(row_i + c + k), n);
       }
       c += kLanes;
     }

@@ -108,12 +108,10 @@ Segmentation segment_cupec(const Exec& exec, const Scan& scan, const Mesh& mesh,
   for (size_t v = 0; v < s.n; ++v)
     if (out.label[v] > 0) sorted[fill[out.label[v]]++] = static_cast<int32_t>(v);
   out.planes.resize(static_cast<size_t>(k));
-  std::vector<int32_t>& one = s.list_b;
   for (size_t id = 1; id < ids; ++id) {
     if (dense[id] == 0) continue;
     const int32_t d = dense[id];
-    one.assign(sorted.begin() + offset[d], sorted.begin() + offset[d + 1]);
-    const PlaneFit f = s.fit(one);
+    const PlaneFit f = s.fit(sorted.data() + offset[d], static_cast<size_t>(offset[d + 1] - offset[d]));
     out.planes[d - 1] = f.ok ? f.plane : s.planes[id];
   }
   out.stage_ms.emplace_back("cupec fit", ms_since(t0));

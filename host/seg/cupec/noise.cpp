@@ -1,5 +1,10 @@
 // estimate_noise: the scan's range noise along the normals, for Cupec's default sigma_p.
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
+
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <vector>
@@ -11,31 +16,45 @@
 namespace dualmap {
 namespace {
 
+/// (a, b) <- (min, max) of two non-NaN floats, without a branch (minss/maxss; equal values are
+/// the same value, so which one each returns does not matter).
 inline void order2(float& a, float& b) {
+#if defined(__SSE2__)
+  const __m128 x = _mm_set_ss(a), y = _mm_set_ss(b);
+  a = _mm_cvtss_f32(_mm_min_ss(x, y));
+  b = _mm_cvtss_f32(_mm_max_ss(x, y));
+#else
   const float lo = a < b ? a : b, hi = a < b ? b : a;
   a = lo;
   b = hi;
+#endif
 }
 
 /// Element function: median of |n_v . (p_u - p_v)| over v's mesh neighbours u (those with a
-/// finite residual), or NaN when v has no normal or fewer than 3 of them. The residuals are
-/// sorted by a 6-input sorting network with +inf for the missing ones (they sort last), so the
+/// finite residual), or NaN when v has no normal or fewer than 3 of them. Branch-free: a
+/// missing neighbour's residual is +inf, and a 6-input sorting network puts those last, so the
 /// first n entries are the n residuals in order, as a sort of those alone would give.
-float vertex_residual(size_t v, int r, int c, int rows, int cols, const float* xyz,
-                      const float* nrm, const uint8_t* nbr) {
+/// `inside` says that all six neighbour cells lie in the grid.
+float vertex_residual(size_t v, int r, int c, int rows, int cols, const int* delta,
+                      const float* xyz, const float* nrm, const uint8_t* nbr) {
   const float nx = nrm[3 * v], ny = nrm[3 * v + 1], nz = nrm[3 * v + 2];
   if (!std::isfinite(nx) || !std::isfinite(ny) || !std::isfinite(nz)) return NAN;
+  const bool inside = r > 0 && c > 0 && r + 1 < rows && c + 1 < cols;
   float res[6];
   int n = 0;
+  const float px = xyz[3 * v], py = xyz[3 * v + 1], pz = xyz[3 * v + 2];
   for (int k = 0; k < 6; ++k) {
-    res[k] = INFINITY;
-    if (!(nbr[v] >> k & 1)) continue;
-    const int rr = r + kNeighbourOffsets[k][0], cc = c + kNeighbourOffsets[k][1];
-    if (rr < 0 || cc < 0 || rr >= rows || cc >= cols) continue;
-    const size_t u = static_cast<size_t>(rr) * cols + cc;
-    const float e = nx * (xyz[3 * u] - xyz[3 * v]) + ny * (xyz[3 * u + 1] - xyz[3 * v + 1]) +
-                    nz * (xyz[3 * u + 2] - xyz[3 * v + 2]);
-    if (std::isfinite(e)) res[n++] = std::abs(e);
+    bool has = (nbr[v] >> k & 1) != 0;
+    if (!inside) {
+      const int rr = r + kNeighbourOffsets[k][0], cc = c + kNeighbourOffsets[k][1];
+      has = has && rr >= 0 && cc >= 0 && rr < rows && cc < cols;
+    }
+    const size_t u = has ? static_cast<size_t>(static_cast<ptrdiff_t>(v) + delta[k]) : v;
+    const float e = nx * (xyz[3 * u] - px) + ny * (xyz[3 * u + 1] - py) +
+                    nz * (xyz[3 * u + 2] - pz);
+    const bool ok = has && std::isfinite(e);
+    res[k] = ok ? std::abs(e) : INFINITY;
+    n += ok;
   }
   if (n < 3) return NAN;
   // Sorting network for 6 inputs (12 comparators).
@@ -87,11 +106,13 @@ double estimate_noise(const Exec& exec, const Scan& scan, const Mesh& mesh,
   const float* nrm = normals.n.data();
   const uint8_t* nbr = mesh.nbr.data();
   float* out = res.data();
+  int delta[6];
+  for (int k = 0; k < 6; ++k) delta[k] = kNeighbourOffsets[k][0] * cols + kNeighbourOffsets[k][1];
   detail::for_each_row_block(exec, rows, cols, [&](int r0, int r1) {
     for (int r = r0; r < r1; ++r)
       for (int c = 0; c < cols; ++c) {
         const size_t v = static_cast<size_t>(r) * cols + c;
-        out[v] = vertex_residual(v, r, c, rows, cols, xyz, nrm, nbr);
+        out[v] = vertex_residual(v, r, c, rows, cols, delta, xyz, nrm, nbr);
       }
   });
   // Compaction and the median are serial: identical on every back-end.

@@ -53,8 +53,13 @@ void grow_segment(State& s, int seed, int32_t id, std::vector<int32_t>& members)
   // splits the true segment in two and which no cut returns. Measured on the simulator's
   // polyhedra (seed 1): 23 of 28 correct, 2 over without the guard, 26 of 28, 0 over with it.
   std::vector<int32_t>& trial = s.list_c;
+  // members_fit = s.fit(members) when `fitted` (a round that keeps its members reuses it below).
+  PlaneFit members_fit;
+  bool fitted = false;
   for (int round = 0; round < s.params.refits && members.size() >= 3; ++round) {
     const PlaneFit f = s.fit(members);
+    members_fit = f;
+    fitted = true;
     if (!f.ok) break;
     grow_pass(s, seed, f.plane, s.params.regrow_normal_test, trial);
     if (trial.size() < members.size()) break;  // the refitted plane grows less: keep the last
@@ -66,13 +71,14 @@ void grow_segment(State& s, int seed, int32_t id, std::vector<int32_t>& members)
     }
     const bool grew = trial.size() > members.size();
     std::swap(members, trial);
+    fitted = false;
     plane = f.plane;
     if (!grew) break;
   }
   // The segment's plane, used by ExpandSegment's criterion (2) and eqs. (4)-(5): the
   // least-squares plane of its points once grown (the seed plane while under 3 points).
   if (members.size() >= 3) {
-    const PlaneFit f = s.fit(members);
+    const PlaneFit f = fitted ? members_fit : s.fit(members);
     if (f.ok) plane = f.plane;
   }
   for (int32_t v : members) s.seg[v] = id;

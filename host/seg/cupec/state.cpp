@@ -3,15 +3,37 @@
 #include <cmath>
 
 #include "host/core/error.hpp"
+#include "kernels/grid_loop.hpp"
 
 namespace dualmap::cupec {
 
-PlaneFit State::fit(const std::vector<int32_t>& vertices) const {
+PlaneFit State::fit(const int32_t* vertices, size_t count) const {
   // Moments relative to the first point keep the covariance exact for far-away coordinates.
+  // PlaneMoments::add's sums, spelled out: the six distinct products of p p^T (the other three
+  // are the same products), in the same order, so the fit is the same to the last bit.
+  if (count == 0) return {};
+  const double ox = xyz[3 * vertices[0]], oy = xyz[3 * vertices[0] + 1],
+               oz = xyz[3 * vertices[0] + 2];
+  double sx = 0, sy = 0, sz = 0, xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
+  for (size_t i = 0; i < count; ++i) {
+    const float* q = xyz + 3 * static_cast<size_t>(vertices[i]);
+    const double x = static_cast<double>(q[0]) - ox, y = static_cast<double>(q[1]) - oy,
+                 z = static_cast<double>(q[2]) - oz;
+    sx += x;
+    sy += y;
+    sz += z;
+    xx += x * x;
+    xy += x * y;
+    xz += x * z;
+    yy += y * y;
+    yz += y * z;
+    zz += z * z;
+  }
   PlaneMoments m;
-  if (vertices.empty()) return {};
-  const Eigen::Vector3d origin = point(vertices[0]);
-  for (int32_t v : vertices) m.add(point(v) - origin);
+  m.count = count;
+  m.sum = Eigen::Vector3d(sx, sy, sz);
+  m.outer << xx, xy, xz, xy, yy, yz, xz, yz, zz;
+  const Eigen::Vector3d origin(ox, oy, oz);
   PlaneFit f = fit_plane(m, viewpoint - origin - m.centroid());
   if (f.ok) f.plane.d += f.plane.n.dot(origin);
   return f;
@@ -61,25 +83,24 @@ void init_state(State& s, const Exec& exec, const Scan& scan, const Mesh& mesh,
   // Adjacency: keep bit k of v only when the neighbour is in the grid, usable, and has the
   // reverse bit, so every traversal below sees an undirected graph of usable vertices.
   const uint8_t* nb = mesh.nbr.data();
+  const uint8_t* usable = s.usable.data();
   const int rows = s.rows, cols = s.cols;
-  parallel_for(exec, s.n, [&](size_t vi) {
-    const int v = static_cast<int>(vi);
-    if (!s.usable[v]) return;
-    const int r = v / cols, c = v % cols;
-    uint8_t m = 0;
-    for (int k = 0; k < 6; ++k) {
-      if (!(nb[v] >> k & 1)) continue;
-      const int rr = r + kNeighbourOffsets[k][0], cc = c + kNeighbourOffsets[k][1];
-      if (rr < 0 || rr >= rows || cc < 0 || cc >= cols) continue;
-      const int u = rr * cols + cc;
-      const int back = (k + 3) % 6;
-      if (!(nb[u] >> back & 1)) continue;
-      const bool u_ok = std::isfinite(xyz[3 * u]) && std::isfinite(xyz[3 * u + 1]) &&
-                        std::isfinite(xyz[3 * u + 2]) && std::isfinite(nrm[3 * u]) &&
-                        std::isfinite(nrm[3 * u + 1]) && std::isfinite(nrm[3 * u + 2]);
-      if (u_ok) m |= static_cast<uint8_t>(1u << k);
-    }
-    s.nbr[v] = m;
+  detail::for_each_row_block(exec, rows, cols, [&](int r0, int r1) {
+    for (int r = r0; r < r1; ++r)
+      for (int c = 0; c < cols; ++c) {
+        const int v = r * cols + c;
+        if (!usable[v]) continue;
+        uint8_t m = 0;
+        for (int k = 0; k < 6; ++k) {
+          if (!(nb[v] >> k & 1)) continue;
+          const int rr = r + kNeighbourOffsets[k][0], cc = c + kNeighbourOffsets[k][1];
+          if (rr < 0 || rr >= rows || cc < 0 || cc >= cols) continue;
+          const int u = rr * cols + cc;
+          const int back = (k + 3) % 6;
+          if ((nb[u] >> back & 1) && usable[u]) m |= static_cast<uint8_t>(1u << k);
+        }
+        s.nbr[v] = m;
+      }
   });
   s.seg.assign(s.n, 0);
   s.planes.assign(1, Plane{});

@@ -122,7 +122,8 @@ struct State {
       if (m >> k & 1) f(v + delta[k], k);
   }
   /// Least-squares plane of the given vertices, oriented toward the sensor.
-  PlaneFit fit(const std::vector<int32_t>& vertices) const;
+  PlaneFit fit(const int32_t* vertices, size_t count) const;
+  PlaneFit fit(const std::vector<int32_t>& vertices) const { return fit(vertices.data(), vertices.size()); }
 };
 
 /// Sets up `s` for a scan (sanitised adjacency, thresholds) on exec's back-end.

@@ -1,0 +1,148 @@
+// The speed work on Cupec's segmentation must not change its results. Each fast path here is
+// checked against the straightforward code it replaced: estimate_noise (sorting network and
+// radix selection vs insertion sort and nth_element), State::fit (six spelled-out moments vs
+// PlaneMoments::add), and the State kept per thread between calls (a reused State gives the
+// labels of a fresh one, across scans of different sizes).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <thread>
+
+#include "host/seg/cupec/cupec.hpp"
+#include "host/seg/cupec/state.hpp"
+#include "host/sim/builtin_scenes.hpp"
+#include "host/sim/ray_scene.hpp"
+#include "host/sim/scanner.hpp"
+#include "host/sim/scene.hpp"
+#include "kernel_scenes.hpp"
+#include "kernels/mesh.hpp"
+#include "kernels/normals.hpp"
+
+namespace dualmap {
+namespace {
+
+struct Input {
+  Scan scan;
+  Mesh mesh;
+  Normals normals;
+};
+
+Input make_input(Scan scan) {
+  const Exec e{Backend::Serial, 1};
+  Input in;
+  in.mesh = build_mesh(e, scan);
+  in.normals = estimate_normals(e, scan, in.mesh);
+  in.scan = std::move(scan);
+  return in;
+}
+
+Scan sim_scan(const char* scene) {
+  const sim::SceneDesc desc = sim::builtin_scene(scene, 1);
+  sim::ScannerConfig cfg;
+  cfg.seed = 1;
+  const sim::RayScene rays(sim::triangulate_scene(desc));
+  return sim::simulate_scan(rays, cfg, sim::sensor_pose(desc.sensor.position, desc.sensor.yaw_deg));
+}
+
+/// estimate_noise as first written: per vertex the residuals in neighbour order, insertion
+/// sort, median; over vertices std::nth_element.
+double reference_noise(const Scan& scan, const Mesh& mesh, const Normals& normals) {
+  const float* xyz = scan.xyz.data();
+  const float* nrm = normals.n.data();
+  std::vector<float> res;
+  for (int r = 0; r < scan.rows; ++r)
+    for (int c = 0; c < scan.cols; ++c) {
+      const size_t v = static_cast<size_t>(r) * scan.cols + c;
+      const float nx = nrm[3 * v], ny = nrm[3 * v + 1], nz = nrm[3 * v + 2];
+      if (!std::isfinite(nx) || !std::isfinite(ny) || !std::isfinite(nz)) continue;
+      float e6[6];
+      int n = 0;
+      for (int k = 0; k < 6; ++k) {
+        if (!(mesh.nbr[v] >> k & 1)) continue;
+        const int rr = r + kNeighbourOffsets[k][0], cc = c + kNeighbourOffsets[k][1];
+        if (rr < 0 || cc < 0 || rr >= scan.rows || cc >= scan.cols) continue;
+        const size_t u = static_cast<size_t>(rr) * scan.cols + cc;
+        const float e = nx * (xyz[3 * u] - xyz[3 * v]) + ny * (xyz[3 * u + 1] - xyz[3 * v + 1]) +
+                        nz * (xyz[3 * u + 2] - xyz[3 * v + 2]);
+        if (std::isfinite(e)) e6[n++] = std::abs(e);
+      }
+      if (n < 3) continue;
+      for (int i = 1; i < n; ++i)  // insertion sort, as the first version
+        for (int j = i; j > 0 && e6[j - 1] > e6[j]; --j) std::swap(e6[j - 1], e6[j]);
+      const float med = (n & 1) ? e6[n / 2] : 0.5f * (e6[n / 2 - 1] + e6[n / 2]);
+      if (std::isfinite(med)) res.push_back(med);
+    }
+  if (res.size() < 10) return 0.0;
+  std::nth_element(res.begin(), res.begin() + res.size() / 2, res.end());
+  return res[res.size() / 2] / 0.954;
+}
+
+TEST(CupecSpeed, NoiseEqualsTheStraightforwardComputation) {
+  std::vector<Input> inputs;
+  inputs.push_back(make_input(sim_scan("office")));
+  inputs.push_back(make_input(scenes::box_corner_scan(60, 80, 0.01, 0.003)));
+  Input thin = make_input(scenes::box_corner_scan(90, 70, 0.008, 0.002));
+  std::mt19937 rng(3);
+  for (uint8_t& b : thin.mesh.nbr) b = static_cast<uint8_t>(b & rng());  // 0-6 neighbours
+  inputs.push_back(std::move(thin));
+  for (const Input& in : inputs) {
+    const double ref = reference_noise(in.scan, in.mesh, in.normals);
+    EXPECT_GT(ref, 0.0);
+    for (const Exec& e : {Exec{Backend::Serial, 1}, Exec{Backend::Tbb, 2}, Exec{Backend::OpenMP, 2}})
+      EXPECT_EQ(estimate_noise(e, in.scan, in.mesh, in.normals), ref) << backend_name(e.backend);
+  }
+}
+
+TEST(CupecSpeed, FitEqualsPlaneMoments) {
+  const Input in = make_input(scenes::box_corner_scan(60, 80, 0.01, 0.003));
+  cupec::State s;
+  cupec::init_state(s, {Backend::Serial, 1}, in.scan, in.mesh, in.normals, [] {
+    CupecParams p;
+    p.sigma_p = 0.01;
+    return p;
+  }());
+  std::mt19937 rng(5);
+  int compared = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<int32_t> v;
+    const int n = 3 + static_cast<int>(rng() % 400);
+    while (static_cast<int>(v.size()) < n) {
+      const int32_t i = static_cast<int32_t>(rng() % in.scan.size());
+      if (s.usable[i]) v.push_back(i);
+    }
+    PlaneMoments m;  // the code State::fit replaced
+    const Eigen::Vector3d origin = s.point(v[0]);
+    for (int32_t i : v) m.add(s.point(i) - origin);
+    PlaneFit ref = fit_plane(m, s.viewpoint - origin - m.centroid());
+    if (ref.ok) ref.plane.d += ref.plane.n.dot(origin);
+    const PlaneFit got = s.fit(v);
+    ASSERT_EQ(got.ok, ref.ok);
+    if (!ref.ok) continue;
+    ++compared;
+    EXPECT_EQ(got.plane.n, ref.plane.n);
+    EXPECT_EQ(got.plane.d, ref.plane.d);
+    EXPECT_EQ(got.rms, ref.rms);
+  }
+  EXPECT_GT(compared, 150);
+}
+
+TEST(CupecSpeed, ReusedStateGivesTheLabelsOfAFreshOne) {
+  const Input a = make_input(sim_scan("polyhedra"));
+  const Input b = make_input(scenes::box_corner_scan(60, 80, 0.01, 0.003));
+  const Exec e{Backend::Tbb, 2};
+  std::vector<int32_t> fresh_a, fresh_b;
+  std::thread([&] {  // a new thread: a new thread_local State
+    fresh_a = segment_cupec(e, a.scan, a.mesh, a.normals).label;
+  }).join();
+  std::thread([&] { fresh_b = segment_cupec(e, b.scan, b.mesh, b.normals).label; }).join();
+  ASSERT_GT(*std::max_element(fresh_a.begin(), fresh_a.end()), 10);
+  for (int round = 0; round < 2; ++round) {  // this thread's State, reused across sizes
+    EXPECT_EQ(segment_cupec(e, a.scan, a.mesh, a.normals).label, fresh_a);
+    EXPECT_EQ(segment_cupec(e, b.scan, b.mesh, b.normals).label, fresh_b);
+  }
+}
+
+}  // namespace
+}  // namespace dualmap
