@@ -11,10 +11,12 @@ target_compile_definitions(dualmap_testutil INTERFACE
 # Vulkan tests run on lavapipe (fast start-up: the loader skips the other drivers' probes).
 set(DUALMAP_TEST_VK_DRIVER_FILES /usr/share/vulkan/icd.d/lvp_icd.x86_64.json CACHE STRING
     "VK_DRIVER_FILES for ctest (the ICD manifest of the Vulkan driver the tests use)")
+set(DUALMAP_TEST_TARGETS)
 foreach(src ${TEST_SOURCES})
   get_filename_component(stem ${src} NAME_WE)
   string(REGEX REPLACE "_test$" "" name ${stem})
   add_executable(test_${name} ${src})
+  list(APPEND DUALMAP_TEST_TARGETS test_${name})
   target_link_libraries(test_${name} PRIVATE dualmap_host dualmap_testutil GTest::gtest_main GTest::gmock)
   dualmap_target_options(test_${name})
   add_dependencies(test_${name} dualmap)
@@ -31,3 +33,6 @@ if(octomap_FOUND AND TARGET test_octree_octomap)
   target_link_libraries(test_octree_octomap PRIVATE ${OCTOMAP_LIBRARIES})
   target_compile_definitions(test_octree_octomap PRIVATE DUALMAP_HAVE_OCTOMAP=1)
 endif()
+# `cmake --build B --target dualmap_suite`: only what ctest runs (the test executables and
+# build/dualmap for the CLI tests), without benchmarks or build/stress (the sanitizer build).
+add_custom_target(dualmap_suite DEPENDS dualmap ${DUALMAP_TEST_TARGETS})

@@ -242,7 +242,9 @@ TEST_F(Batch, CliOptionErrors) {
            {inputs_[0] + " --method cupec --simplify squares", "--simplify: method 'cupec' has no"},
            {inputs_[0] + " --map --depth 30", "octree: depth must be in 1..16"},
            {"", "no input scans"},
-           {inputs_[0] + " --method nosuch", "--method: unknown"}}) {
+           {inputs_[0] + " --method nosuch", "--method: unknown"},
+           {inputs_[0] + " " + (dir_ / "in" / "x.3D").string() + " --3dtk-frame",
+            "x.3D: --3dtk-frame applies to PCD inputs"}}) {
     const CliRun r = run("batch " + c.args + out);
     EXPECT_EQ(r.status, 1) << c.args << "\n" << r.out;
     EXPECT_NE(r.out.find(c.message), std::string::npos) << c.args << "\n" << r.out;
@@ -269,6 +271,47 @@ TEST_F(Batch, CliMatchesSegmentAndFailsAtTheEndOnABadScan) {
   for (const std::string& f : batch::segment_output_files())
     EXPECT_EQ(slurp(dir_ / "seg" / f), slurp(dir_ / "out" / "scan2" / f)) << f;
   EXPECT_TRUE(hidden_entries().empty());
+}
+
+TEST_F(Batch, ThreeDtkFramePcdsGiveTheMetricScansOutputs) {
+  if (segment_methods().empty()) GTEST_SKIP() << "no segmentation method registered yet";
+  const std::string method = segment_methods().front().name;
+  // inputs_[1] and [3] rewritten in 3DTK's frame and centimetres (x right, y up, z forward;
+  // README 'Frames and units'): batch --3dtk-frame must give the metric scans' files.
+  fs::create_directories(dir_ / "in3");
+  std::vector<std::string> converted;
+  for (int k : {1, 3}) {
+    Scan s = read_scan(inputs_[k]);
+    for (size_t i = 0; i < s.size(); ++i) {
+      const float x = s.xyz[3 * i], y = s.xyz[3 * i + 1], z = s.xyz[3 * i + 2];
+      s.xyz[3 * i] = -y * 100.0f;
+      s.xyz[3 * i + 1] = z * 100.0f;
+      s.xyz[3 * i + 2] = x * 100.0f;
+    }
+    const Eigen::Vector3d t = s.viewpoint.t;  // 1.5 m up -> (0, 150, 0) cm
+    s.viewpoint.t = Eigen::Vector3d(-t.y() * 100.0, t.z() * 100.0, t.x() * 100.0);
+    const fs::path p = dir_ / "in3" / ("scan" + std::to_string(k) + ".pcd");
+    write_scan_pcd(p.string(), s);
+    converted.push_back(p.string());
+  }
+  const std::string common = " --method " + method + " -j 2 --backend serial --out ";
+  const CliRun b = run("batch " + converted[0] + " " + converted[1] + " --3dtk-frame" + common +
+                       (dir_ / "out3").string());
+  ASSERT_EQ(b.status, 0) << b.out;
+  for (int k : {1, 3}) {
+    const std::string stem = "scan" + std::to_string(k);
+    const Scan metric = read_scan(inputs_[k]);
+    const Scan labels = read_scan((dir_ / "out3" / stem / "labels.pcd").string());
+    ASSERT_EQ(labels.size(), metric.size());
+    for (size_t i = 0; i < 3 * metric.size(); ++i)  // metres again, not centimetres
+      ASSERT_NEAR(labels.xyz[i], metric.xyz[i], 1e-5) << stem << " coordinate " << i;
+    const CliRun s = run("segment " + inputs_[k] + " --method " + method +
+                         " --backend serial --out " + (dir_ / "seg" / stem).string());
+    ASSERT_EQ(s.status, 0) << s.out;
+    const Scan expected = read_scan((dir_ / "seg" / stem / "labels.pcd").string());
+    EXPECT_EQ(labels.label, expected.label) << stem;
+    EXPECT_FALSE(labels.label.empty());
+  }
 }
 
 }  // namespace

@@ -174,7 +174,9 @@ std::vector<ScanRecord> run_batch(const std::vector<BatchInput>& inputs,
                   }
                   guarded(*job, [&] {
                     const auto t0 = Clock::now();
-                    job->scan = read_scan(job->record.input);
+                    job->scan = read_scan(
+                        job->record.input,
+                        ScanReadOptions{.label_field = {}, .from_3dtk_frame = config.from_3dtk_frame});
                     job->record.stage_ms.emplace_back("read", ms_since(t0));
                     job->record.rows = job->scan->rows;
                     job->record.cols = job->scan->cols;

@@ -19,6 +19,9 @@ struct BatchConfig {
   int jobs = 1;                    ///< scans in flight (pipeline tokens), >= 1
   Exec exec;                       ///< kernel back-end; exec.threads = whole-batch threads (0 = all)
   bool resume = false;             ///< skip scans whose DIR/<stem>/ is complete
+  /// --3dtk-frame: the PCD inputs are in 3DTK's frame and centimetres (read_scan's
+  /// ScanReadOptions::from_3dtk_frame); a .3d input then fails as that scan's error.
+  bool from_3dtk_frame = false;
   Shard shard;                     ///< recorded in the report (inputs are already the shard's)
   SegmentOptions options;          ///< passed to the method (and --simplify to stages 6-7)
   bool map = false;                ///< --map: write each scan's dual map instead (dualmap map)

@@ -1,7 +1,9 @@
 // dualmap batch: segment (or map) many scans at full machine throughput (docs/batch.md).
 #include <unistd.h>
 
+#include <cctype>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
@@ -9,6 +11,7 @@
 
 #include "host/batch/batch_inputs.hpp"
 #include "host/batch/interrupt.hpp"
+#include "host/batch/malloc_tuning.hpp"
 #include "host/batch/run_batch.hpp"
 #include "host/core/error.hpp"
 #include "host/pipeline/map_scan.hpp"
@@ -22,10 +25,19 @@ namespace dualmap::cli {
 
 namespace {
 
+namespace fs = std::filesystem;
+
+std::string lower_ext(const std::string& path) {
+  std::string e = fs::path(path).extension().string();
+  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return e;
+}
+
 struct BatchArgs {
   std::vector<std::string> inputs;
   std::string list, method = "cupec", out, shard = "0/1";
   bool map = false, resume = false;
+  bool from_3dtk_frame = false;  // --3dtk-frame: PCDs in 3DTK's frame and centimetres
   std::optional<int> jobs;  // unset = one per CPU thread
   SegmentOptions options;
   DualMapOptions map_options;
@@ -49,8 +61,16 @@ void run_batch_command(const BatchArgs& a, const CLI::App& sub) {
     paths.insert(paths.end(), listed.begin(), listed.end());
   }
   const std::vector<batch::BatchInput> all = batch::prepare_inputs(paths);
+  if (a.from_3dtk_frame)  // on the whole list, before any work, so every shard agrees
+    for (const batch::BatchInput& in : all)
+      if (lower_ext(in.path) == ".3d")
+        throw Error(in.path, "--3dtk-frame applies to PCD inputs; a .3d file is converted from "
+                             "3DTK's frame already");
   const std::vector<batch::BatchInput> mine = batch::select_shard(all, shard);
 
+  // Reuse freed scan buffers instead of fresh pages per scan (page faults serialize the
+  // scans in flight; docs/batch.md "Memory allocation").
+  batch::keep_freed_memory_for_reuse();
   batch::InterruptHandler interrupt;  // SIGINT / SIGTERM: stop cleanly (docs/batch.md)
   batch::BatchConfig config;
   config.out_dir = a.out;
@@ -61,6 +81,7 @@ void run_batch_command(const BatchArgs& a, const CLI::App& sub) {
   // docs/batch.md). An explicit --backend is kept.
   if (sub.count("--backend") == 0 && config.jobs > 1) config.exec.backend = Backend::Serial;
   config.resume = a.resume;
+  config.from_3dtk_frame = a.from_3dtk_frame;
   config.shard = shard;
   config.options = a.options;
   config.map = a.map;
@@ -108,6 +129,9 @@ void add_batch_command(CLI::App& app) {
       "--map those `dualmap map` writes), plus DIR/batch.json (see docs/batch.md)");
   auto a = std::make_shared<BatchArgs>();
   sub->add_option("inputs", a->inputs, "Scan files: .pcd or 3DTK .3d (with its .pose)");
+  sub->add_flag("--3dtk-frame", a->from_3dtk_frame,
+                "The PCD inputs are in 3DTK's frame and centimetres (x right, y up, z forward): "
+                "convert them to metres, z up (README 'Frames and units')");
   sub->add_option("--list", a->list, "File listing input scans, one path per line ('#' = comment)");
   sub->add_option("--method", a->method,
                   "Segmentation method (with --map also 'truth': the scan's own labels):" +
