@@ -112,6 +112,37 @@ inline void normal_triangle(const float* xyz, const uint8_t* tri, uint r, uint c
 /// max(a, b) by one comparison (GLSL: the same ternary; operands are never NaN here).
 inline float max_of(float a, float b) { return a > b ? a : b; }
 
+/// The fixpoint of pca_window_reach: the cells of the w x w window reachable from its centre
+/// along the edges e[k][lr] (bit lc: cell (lr, lc) has edge k), one word per window row, each
+/// edge direction a shift. Shared with the CPU row loop (kernels/normals_pca_rows.hpp).
+inline void pca_reach_from_edges(const uint e[6][DUALMAP_PCA_MAX_WINDOW], int w,
+                                 uint reach[DUALMAP_PCA_MAX_WINDOW]) {
+  const int half = w / 2;
+  const uint full = (1u << uint(w)) - 1u;
+  for (int lr = 0; lr < w; ++lr) reach[lr] = 0u;
+  reach[half] = 1u << uint(half);
+  for (int sweep = 0; sweep < w * w; ++sweep) {
+    bool changed = false;
+    for (int lr = 0; lr < w; ++lr) {
+      uint x = reach[lr];
+      x |= (reach[lr] & e[0][lr]) << 1u;  // (0, +1)
+      x |= (reach[lr] & e[3][lr]) >> 1u;  // (0, -1)
+      if (lr > 0) {
+        x |= reach[lr - 1] & e[2][lr - 1];          // (+1, 0) from the row above
+        x |= (reach[lr - 1] & e[1][lr - 1]) << 1u;  // (+1, +1)
+      }
+      if (lr + 1 < w) {
+        x |= reach[lr + 1] & e[5][lr + 1];          // (-1, 0) from the row below
+        x |= (reach[lr + 1] & e[4][lr + 1]) >> 1u;  // (-1, -1)
+      }
+      x &= full;
+      if (x != reach[lr]) changed = true;
+      reach[lr] = x;
+    }
+    if (!changed) break;
+  }
+}
+
 /// The cells of the window x window window centred on (r, c) that are reachable from the
 /// centre through valid mesh edges (Mesh::nbr, bit order of kNeighbourOffsets) without leaving
 /// the window: bit lc of reach[lr] for window-local row lr and column lc. The same set a
@@ -121,7 +152,6 @@ inline float max_of(float a, float b) { return a > b ? a : b; }
 inline void pca_window_reach(const uint8_t* nbr, uint r, uint c, NormalParamsGpu prm,
                              uint reach[DUALMAP_PCA_MAX_WINDOW]) {
   const int w = int(prm.window), half = int(prm.window / 2u);
-  const uint full = (1u << uint(w)) - 1u;
   uint e[6][DUALMAP_PCA_MAX_WINDOW];  // e[k][lr]: bit lc set when cell (lr, lc) has edge k
   for (int lr = 0; lr < w; ++lr) {
     uint e0 = 0u, e1 = 0u, e2 = 0u, e3 = 0u, e4 = 0u, e5 = 0u;
@@ -147,27 +177,7 @@ inline void pca_window_reach(const uint8_t* nbr, uint r, uint c, NormalParamsGpu
     e[5][lr] = e5;
     reach[lr] = 0u;
   }
-  reach[half] = 1u << uint(half);
-  for (int sweep = 0; sweep < w * w; ++sweep) {
-    bool changed = false;
-    for (int lr = 0; lr < w; ++lr) {
-      uint x = reach[lr];
-      x |= (reach[lr] & e[0][lr]) << 1u;  // (0, +1)
-      x |= (reach[lr] & e[3][lr]) >> 1u;  // (0, -1)
-      if (lr > 0) {
-        x |= reach[lr - 1] & e[2][lr - 1];          // (+1, 0) from the row above
-        x |= (reach[lr - 1] & e[1][lr - 1]) << 1u;  // (+1, +1)
-      }
-      if (lr + 1 < w) {
-        x |= reach[lr + 1] & e[5][lr + 1];          // (-1, 0) from the row below
-        x |= (reach[lr + 1] & e[4][lr + 1]) >> 1u;  // (-1, -1)
-      }
-      x &= full;
-      if (x != reach[lr]) changed = true;
-      reach[lr] = x;
-    }
-    if (!changed) break;
-  }
+  pca_reach_from_edges(e, w, reach);
 }
 
 /// PCA eigen-solve from the sums over `count` window points of d = point - centre (s = sum d,

@@ -1,50 +1,53 @@
 // CPU row loop of the PCA normals; see kernels/normals_pca_rows.hpp.
 #include "kernels/normals_pca_rows.hpp"
 
-#include <immintrin.h>
+#include "kernels/mesh.hpp"
 
 #include <cmath>
 #include <cstring>
 #include <vector>
 
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
+
 namespace dualmap::detail {
+
+#if defined(__SSE2__)
 namespace {
 
+using gpu::uint;
 using gpu::vec3;
 
-/// Lanes of the moment sums: 8 consecutive vertices of a row (GCC vector extension; without
-/// AVX the compiler splits it into two SSE halves). Element-wise IEEE arithmetic: each lane
-/// rounds exactly as the scalar code does.
-constexpr int kLanes = 8;
-typedef float Lanes __attribute__((vector_size(kLanes * sizeof(float))));
-
-// (A macro, not a function: passing or returning 32-byte vectors changes the ABI without AVX.)
-#define DUALMAP_LOAD_LANES(p) \
-  ({                          \
-    Lanes v_;                 \
-    std::memcpy(&v_, (p), sizeof v_); \
-    v_;                       \
-  })
-
-/// Four lanes of floats / of comparison masks (GCC vector extensions, SSE2 registers).
+/// Four lanes of floats / of comparison masks (GCC vector extensions, SSE registers). The
+/// arithmetic is element-wise IEEE: each lane rounds exactly as the scalar code does.
 typedef float F4 __attribute__((vector_size(16)));
 typedef int32_t I4 __attribute__((vector_size(16)));
+constexpr int kLanes = 4;
+constexpr int kPad = DUALMAP_PCA_MAX_WINDOW / 2;  // columns of padding left (and right, plus
+                                                  // kLanes: a row's last group reads past it)
 
 inline F4 splat(float x) { return F4{x, x, x, x}; }
+inline F4 load4(const float* p) {
+  F4 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
 inline F4 abs4(F4 a) { return (F4)((I4)a & 0x7fffffff); }
 inline F4 max4(F4 a, F4 b) { return a > b ? a : b; }  // max_of, lane by lane
 inline F4 sqrt4(F4 a) { return _mm_sqrt_ps(a); }       // correctly rounded, as std::sqrt
 
-/// gpu::pca_eigen (with sym3_eigenvalues and sym3_eigenvector) for four windows at once: the same IEEE operations in the same order, each
-/// early return a lane mask; acos and cos are the library's, called per lane.
+/// gpu::pca_eigen (with sym3_eigenvalues and sym3_eigenvector) for four windows at once: the
+/// same IEEE operations in the same order, each early return a lane mask; acos and cos are the
+/// library's, called per lane.
 struct PcaEigen4 {
   F4 nx, ny, nz, e0, e1, e2;
   I4 ok;
 };
 
-inline PcaEigen4 pca_eigen4(F4 sx, F4 sy, F4 sz, F4 a00, F4 a01, F4 a02, F4 a11, F4 a12,
-                            F4 a22, float count) {
-  const F4 inv = splat(1.0f / count);
+PcaEigen4 pca_eigen4(F4 sx, F4 sy, F4 sz, F4 a00, F4 a01, F4 a02, F4 a11, F4 a12, F4 a22,
+                     F4 count) {
+  const F4 inv = splat(1.0f) / count;
   const F4 mx = sx * inv, my = sy * inv, mz = sz * inv;
   a00 = a00 - mx * sx;
   a01 = a01 - mx * sy;
@@ -123,9 +126,9 @@ inline PcaEigen4 pca_eigen4(F4 sx, F4 sy, F4 sz, F4 a00, F4 a01, F4 a02, F4 a11,
 
 /// Per-thread scratch, grown once and reused across calls.
 struct Scratch {
-  std::vector<float> soa;       // x, y, z planes of rows [ra, rb), cols each
-  std::vector<uint64_t> bits;   // H and V bit rows of rows [ra, rb), `words` each
-  std::vector<uint8_t> fast;    // per column of the current row: window fully connected
+  std::vector<float> soa;       // x, y, z planes: rows r0 - half .. r1 + half, padded columns
+  std::vector<uint64_t> bits;   // per row: H, V and the six edge directions, `words` each
+  std::vector<uint32_t> reach;  // per column of the current row: window reach words, count
 };
 thread_local Scratch t_scratch;
 
@@ -137,6 +140,8 @@ inline uint32_t bits_at(const uint64_t* row, int pos, uint32_t mask) {
   return static_cast<uint32_t>(v) & mask;
 }
 
+constexpr int kPlanes = 8;  // H, V, then edge direction k at 2 + k
+
 }  // namespace
 
 void run_pca_row_block(const PcaRowArgs& a, int r0, int r1) {
@@ -144,136 +149,198 @@ void run_pca_row_block(const PcaRowArgs& a, int r0, int r1) {
   const int rows = static_cast<int>(prm.rows), cols = static_cast<int>(prm.cols);
   const int w = static_cast<int>(prm.window), half = w / 2;
   if (r0 >= r1 || cols <= 0) return;
-  const int ra = r0 - half < 0 ? 0 : r0 - half;
-  const int rb = r1 + half > rows ? rows : r1 + half;
-  const int nr = rb - ra;
-  const size_t plane = static_cast<size_t>(nr) * static_cast<size_t>(cols);
-  // Bit rows: one zero word, the columns from bit 64 on, then at least one zero word.
-  const int words = (cols + 63) / 64 + 2;
+  // Local rows: grid row gr is local row gr - (r0 - half); rows outside the grid stay zero
+  // (never reached: they have no edges). Columns: local column c + kPad.
+  const int ra = r0 - half, nr = r1 + half - ra;
+  const size_t stride = static_cast<size_t>(cols) + 2 * kPad + kLanes;
+  const size_t plane = static_cast<size_t>(nr) * stride;
+  const int words = (cols + 63) / 64 + 2;  // a zero word, the columns from bit 64, a zero word
+  const size_t row_bits = static_cast<size_t>(kPlanes) * words;
   Scratch& sc = t_scratch;
   if (sc.soa.size() < 3 * plane) sc.soa.resize(3 * plane);
-  if (sc.bits.size() < 2 * static_cast<size_t>(nr) * words) sc.bits.resize(2 * static_cast<size_t>(nr) * words);
-  if (sc.fast.size() < static_cast<size_t>(cols)) sc.fast.resize(static_cast<size_t>(cols));
+  if (sc.bits.size() < nr * row_bits) sc.bits.resize(nr * row_bits);
+  if (sc.reach.size() < static_cast<size_t>(cols + kLanes) * (DUALMAP_PCA_MAX_WINDOW + 1))
+    sc.reach.resize(static_cast<size_t>(cols + kLanes) * (DUALMAP_PCA_MAX_WINDOW + 1));
   float* X = sc.soa.data();
   float* Y = X + plane;
   float* Z = Y + plane;
+  std::memset(sc.bits.data(), 0, nr * row_bits * sizeof(uint64_t));
   const float* xyz = a.xyz;
   const uint8_t* nbr = a.nbr;
-  for (int gr = ra; gr < rb; ++gr) {
-    const size_t src = static_cast<size_t>(gr) * cols, dst = static_cast<size_t>(gr - ra) * cols;
+  for (int lr = 0; lr < nr; ++lr) {
+    const int gr = ra + lr;
+    float* x = X + lr * stride;
+    float* y = Y + lr * stride;
+    float* z = Z + lr * stride;
+    if (gr < 0 || gr >= rows) {
+      std::memset(x, 0, stride * sizeof(float));
+      std::memset(y, 0, stride * sizeof(float));
+      std::memset(z, 0, stride * sizeof(float));
+      continue;
+    }
+    for (size_t k = 0; k < stride; ++k)
+      if (k < kPad || k >= kPad + static_cast<size_t>(cols)) x[k] = y[k] = z[k] = 0.0f;
+    const size_t src = static_cast<size_t>(gr) * cols;
     for (int c = 0; c < cols; ++c) {
-      X[dst + c] = xyz[3 * (src + c)];
-      Y[dst + c] = xyz[3 * (src + c) + 1];
-      Z[dst + c] = xyz[3 * (src + c) + 2];
+      x[kPad + c] = xyz[3 * (src + c)];
+      y[kPad + c] = xyz[3 * (src + c) + 1];
+      z[kPad + c] = xyz[3 * (src + c) + 2];
     }
     // H bit c: edges (0,+1) at c and (0,-1) at c+1; V bit c: edges (+1,0) at c and (-1,0) at
     // (gr+1, c) (bit order of kNeighbourOffsets: 0 (0,+1), 2 (+1,0), 3 (0,-1), 5 (-1,0)).
-    uint64_t* h = sc.bits.data() + static_cast<size_t>(gr - ra) * 2 * words;
-    uint64_t* v = h + words;
-    std::memset(h, 0, 2 * words * sizeof(uint64_t));
+    // Planes 2..7: bit c = edge k of vertex c, for the edges that stay in the grid (a mesh
+    // from build_mesh has no others).
+    uint64_t* b = sc.bits.data() + lr * row_bits;
     for (int c = 0; c < cols; ++c) {
-      const uint32_t b = nbr[src + c];
-      const bool right = c + 1 < cols && (b & 1u) && (nbr[src + c + 1] >> 3 & 1u);
-      const bool down = gr + 1 < rows && (b >> 2 & 1u) && (nbr[src + cols + c] >> 5 & 1u);
-      h[(64 + c) >> 6] |= uint64_t(right) << ((64 + c) & 63);
-      v[(64 + c) >> 6] |= uint64_t(down) << ((64 + c) & 63);
+      const uint32_t m = nbr[src + c];
+      const bool right = c + 1 < cols && (m & 1u) && (nbr[src + c + 1] >> 3 & 1u);
+      const bool down = gr + 1 < rows && (m >> 2 & 1u) && (nbr[src + cols + c] >> 5 & 1u);
+      const int wi = (64 + c) >> 6;
+      const int bit = (64 + c) & 63;
+      b[wi] |= uint64_t(right) << bit;
+      b[words + wi] |= uint64_t(down) << bit;
+      for (int k = 0; k < 6; ++k) {
+        const int rr = gr + kNeighbourOffsets[k][0], cc = c + kNeighbourOffsets[k][1];
+        const bool in = rr >= 0 && rr < rows && cc >= 0 && cc < cols;
+        b[(2 + k) * words + wi] |= uint64_t((m >> k & 1u) && in) << bit;
+      }
     }
   }
+  const uint32_t full = (1u << w) - 1u;
   const uint32_t hmask = (1u << (w - 1)) - 1u;  // the w - 1 edges along a window row
-  uint8_t* fast = sc.fast.data();
-  // A full window has w * w points; with fewer than min_points the element function says NaN.
-  const bool full_window_suffices = static_cast<gpu::uint>(w * w) >= prm.min_points;
+  const size_t rstride = DUALMAP_PCA_MAX_WINDOW + 1;  // reach words of a column, then count
+  uint32_t* reach = sc.reach.data();
+  for (int c = cols; c < cols + kLanes; ++c)  // lanes past the row's end: nothing reached
+    for (size_t j = 0; j < rstride; ++j) reach[c * rstride + j] = 0u;
   for (int r = r0; r < r1; ++r) {
-    // Fully connected window: every window row is one horizontal chain and the centre column
-    // one vertical chain, so every cell is reachable from the centre (pca_window_reach's set
-    // is the whole window, count = w * w). Needs the window inside the grid.
+    const int lrow = r - ra;  // local row of r
     const bool rows_in = r - half >= 0 && r + half < rows;
+    // Per column: the window cells reached from the centre (pca_window_reach's set), and
+    // their count; an invalid centre reaches nothing.
     for (int c = 0; c < cols; ++c) {
-      bool ok = full_window_suffices && rows_in && c - half >= 0 && c + half < cols;
-      if (ok) {
-        for (int lr = 0; lr < w && ok; ++lr) {
-          const uint64_t* h = sc.bits.data() + static_cast<size_t>(r + lr - half - ra) * 2 * words;
-          ok = bits_at(h, 64 + c - half, hmask) == hmask;
-          if (ok && lr + 1 < w) ok = (h[words + ((64 + c) >> 6)] >> ((64 + c) & 63)) & 1u;
-        }
-      }
-      fast[c] = ok;
-    }
-    const size_t row_i = static_cast<size_t>(r) * cols;
-    const size_t row_l = static_cast<size_t>(r - ra) * cols;
-    int c = 0;
-    while (c < cols) {
-      bool group = c + kLanes <= cols;
-      for (int k = 0; k < kLanes && group; ++k) group = fast[c + k];
-      if (!group) {
-        gpu::vec3 n;
-        gpu::normal_at(xyz, nullptr, nbr, static_cast<gpu::uint>(r), static_cast<gpu::uint>(c),
-                       prm, n, a.planarity[row_i + c]);
-        gpu::store_point(a.normal, static_cast<gpu::uint>(row_i + c), n);
-        ++c;
+      uint32_t* rc = reach + c * rstride;
+      const vec3 p{X[lrow * stride + kPad + c], Y[lrow * stride + kPad + c], Z[lrow * stride + kPad + c]};
+      if (!gpu::all_finite(p)) {
+        for (int lr = 0; lr < w; ++lr) rc[lr] = 0u;
+        rc[rstride - 1] = 0u;
         continue;
       }
-      // normal_pca's sums for lanes c .. c + kLanes - 1, all windows full.
-      const Lanes px = DUALMAP_LOAD_LANES(X + row_l + c), py = DUALMAP_LOAD_LANES(Y + row_l + c),
-                  pz = DUALMAP_LOAD_LANES(Z + row_l + c);
-      const Lanes zero = px - px;  // GCC: no splat constructor; px - px is 0 (fast => finite)
-      Lanes sx = zero, sy = zero, sz = zero;
-      Lanes m00 = zero, m01 = zero, m02 = zero, m11 = zero, m12 = zero, m22 = zero;
+      // Fully connected window: every window row is one horizontal chain and the centre
+      // column one vertical chain, so every cell is reachable from the centre.
+      bool fast = rows_in && c - half >= 0 && c + half < cols;
+      for (int lr = 0; lr < w && fast; ++lr) {
+        const uint64_t* b = sc.bits.data() + static_cast<size_t>(lrow + lr - half) * row_bits;
+        fast = bits_at(b, 64 + c - half, hmask) == hmask;
+        if (fast && lr + 1 < w) fast = (b[words + ((64 + c) >> 6)] >> ((64 + c) & 63)) & 1u;
+      }
+      if (fast) {
+        for (int lr = 0; lr < w; ++lr) rc[lr] = full;
+        rc[rstride - 1] = static_cast<uint32_t>(w * w);
+        continue;
+      }
+      uint e[6][DUALMAP_PCA_MAX_WINDOW];
       for (int lr = 0; lr < w; ++lr) {
-        const size_t o = static_cast<size_t>(r + lr - half - ra) * cols + (c - half);
-        for (int lc = 0; lc < w; ++lc) {
-          const Lanes dx = DUALMAP_LOAD_LANES(X + o + lc) - px;
-          const Lanes dy = DUALMAP_LOAD_LANES(Y + o + lc) - py;
-          const Lanes dz = DUALMAP_LOAD_LANES(Z + o + lc) - pz;
-          sx = sx + dx;
-          sy = sy + dy;
-          sz = sz + dz;
-          m00 = m00 + dx * dx;
-          m01 = m01 + dx * dy;
-          m02 = m02 + dx * dz;
-          m11 = m11 + dy * dy;
-          m12 = m12 + dy * dz;
-          m22 = m22 + dz * dz;
-        }
+        const uint64_t* b = sc.bits.data() + static_cast<size_t>(lrow + lr - half) * row_bits;
+        for (int k = 0; k < 6; ++k) e[k][lr] = bits_at(b + (2 + k) * words, 64 + c - half, full);
       }
-      // The end of normal_pca in two groups of four lanes (pca_eigen4), then pca_finish per lane.
-      float acc[12][kLanes];
-      std::memcpy(acc[0], &sx, sizeof sx);
-      std::memcpy(acc[1], &sy, sizeof sy);
-      std::memcpy(acc[2], &sz, sizeof sz);
-      std::memcpy(acc[3], &m00, sizeof m00);
-      std::memcpy(acc[4], &m01, sizeof m01);
-      std::memcpy(acc[5], &m02, sizeof m02);
-      std::memcpy(acc[6], &m11, sizeof m11);
-      std::memcpy(acc[7], &m12, sizeof m12);
-      std::memcpy(acc[8], &m22, sizeof m22);
-      std::memcpy(acc[9], &px, sizeof px);
-      std::memcpy(acc[10], &py, sizeof py);
-      std::memcpy(acc[11], &pz, sizeof pz);
-      for (int g = 0; g < kLanes; g += 4) {
-        F4 v[9];
-        for (int j = 0; j < 9; ++j) std::memcpy(&v[j], acc[j] + g, sizeof(F4));
-        const PcaEigen4 e = pca_eigen4(v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8],
-                                       float(w * w));
-        for (int k = 0; k < 4; ++k) {
-          const size_t i = row_i + c + g + k;
-          const vec3 p{acc[9][g + k], acc[10][g + k], acc[11][g + k]};
-          gpu::vec3 n = {gpu::nan_value(), gpu::nan_value(), gpu::nan_value()};
-          float pl = gpu::nan_value();
-          if (!gpu::all_finite(p)) {  // normal_at: an invalid vertex has no normal
-            gpu::normal_at(xyz, nullptr, nbr, static_cast<gpu::uint>(r),
-                           static_cast<gpu::uint>(c + g + k), prm, n, pl);
-          } else if (e.ok[k]) {
-            gpu::pca_finish(vec3{e.nx[k], e.ny[k], e.nz[k]}, vec3{e.e0[k], e.e1[k], e.e2[k]}, p,
-                            prm, n, pl);
+      uint rw[DUALMAP_PCA_MAX_WINDOW];
+      gpu::pca_reach_from_edges(e, w, rw);
+      uint32_t count = 0;
+      for (int lr = 0; lr < w; ++lr) {
+        rc[lr] = rw[lr];
+        count += static_cast<uint32_t>(gpu::bit_count(rw[lr]));
+      }
+      rc[rstride - 1] = count;
+    }
+    const size_t row_i = static_cast<size_t>(r) * cols;
+    for (int c = 0; c < cols; c += kLanes) {
+      // normal_pca's sums for the lanes c .. c + 3, each over its reached cells in row-major
+      // order; an unreached cell adds +0 (bit-identical to skipping it: the sums start at +0
+      // and never become -0).
+      bool all_full = true;
+      I4 count_i;
+      for (int k = 0; k < kLanes; ++k) {
+        count_i[k] = static_cast<int32_t>(reach[(c + k) * rstride + rstride - 1]);
+        all_full = all_full && count_i[k] == w * w;
+      }
+      const size_t o0 = static_cast<size_t>(lrow) * stride + kPad + c;
+      const F4 px = load4(X + o0), py = load4(Y + o0), pz = load4(Z + o0);
+      const F4 zero = splat(0.0f);
+      F4 sx = zero, sy = zero, sz = zero;
+      F4 m00 = zero, m01 = zero, m02 = zero, m11 = zero, m12 = zero, m22 = zero;
+      if (all_full) {
+        for (int lr = 0; lr < w; ++lr) {
+          const size_t o = static_cast<size_t>(lrow + lr - half) * stride + kPad + c - half;
+          for (int lc = 0; lc < w; ++lc) {
+            const F4 dx = load4(X + o + lc) - px;
+            const F4 dy = load4(Y + o + lc) - py;
+            const F4 dz = load4(Z + o + lc) - pz;
+            sx = sx + dx;
+            sy = sy + dy;
+            sz = sz + dz;
+            m00 = m00 + dx * dx;
+            m01 = m01 + dx * dy;
+            m02 = m02 + dx * dz;
+            m11 = m11 + dy * dy;
+            m12 = m12 + dy * dz;
+            m22 = m22 + dz * dz;
           }
-          a.planarity[i] = pl;
-          gpu::store_point(a.normal, static_cast<gpu::uint>(i), n);
+        }
+      } else {
+        for (int lr = 0; lr < w; ++lr) {
+          I4 words_lr;
+          for (int k = 0; k < kLanes; ++k)
+            words_lr[k] = static_cast<int32_t>(reach[(c + k) * rstride + lr]);
+          if ((words_lr[0] | words_lr[1] | words_lr[2] | words_lr[3]) == 0) continue;
+          const size_t o = static_cast<size_t>(lrow + lr - half) * stride + kPad + c - half;
+          for (int lc = 0; lc < w; ++lc) {
+            const I4 in = ((words_lr >> lc) & 1) != 0;
+            const F4 dx = in ? load4(X + o + lc) - px : zero;
+            const F4 dy = in ? load4(Y + o + lc) - py : zero;
+            const F4 dz = in ? load4(Z + o + lc) - pz : zero;
+            sx = sx + dx;
+            sy = sy + dy;
+            sz = sz + dz;
+            m00 = m00 + dx * dx;
+            m01 = m01 + dx * dy;
+            m02 = m02 + dx * dz;
+            m11 = m11 + dy * dy;
+            m12 = m12 + dy * dz;
+            m22 = m22 + dz * dz;
+          }
         }
       }
-      c += kLanes;
+      F4 count_f;
+      for (int k = 0; k < kLanes; ++k) count_f[k] = static_cast<float>(count_i[k]);
+      // The end of normal_pca (pca_eigen in lanes, then pca_finish per lane).
+      const PcaEigen4 e = pca_eigen4(sx, sy, sz, m00, m01, m02, m11, m12, m22, count_f);
+      for (int k = 0; k < kLanes && c + k < cols; ++k) {
+        const size_t i = row_i + c + k;
+        vec3 n = {gpu::nan_value(), gpu::nan_value(), gpu::nan_value()};
+        float pl = gpu::nan_value();
+        // Invalid centre: count 0, NaN as normal_at; too few points: NaN as normal_pca.
+        if (static_cast<uint>(count_i[k]) >= prm.min_points && count_i[k] > 0 && e.ok[k])
+          gpu::pca_finish(vec3{e.nx[k], e.ny[k], e.nz[k]}, vec3{e.e0[k], e.e1[k], e.e2[k]},
+                          vec3{px[k], py[k], pz[k]}, prm, n, pl);
+        a.planarity[i] = pl;
+        gpu::store_point(a.normal, static_cast<uint>(i), n);
+      }
     }
   }
 }
+
+#else  // no SSE2: the element function per vertex
+
+void run_pca_row_block(const PcaRowArgs& a, int r0, int r1) {
+  for (int r = r0; r < r1; ++r)
+    for (int c = 0; c < static_cast<int>(a.prm.cols); ++c) {
+      const size_t i = static_cast<size_t>(r) * a.prm.cols + c;
+      gpu::vec3 n;
+      gpu::normal_at(a.xyz, nullptr, a.nbr, gpu::uint(r), gpu::uint(c), a.prm, n, a.planarity[i]);
+      gpu::store_point(a.normal, gpu::uint(i), n);
+    }
+}
+
+#endif
 
 }  // namespace dualmap::detail
