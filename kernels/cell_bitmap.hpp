@@ -9,6 +9,7 @@
 #include <atomic>
 #include <bit>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include "kernels/backend.hpp"
@@ -103,6 +104,9 @@ class Bitmap {
   }
 
   /// Marker for one thread: copies of the tables' addresses, so a walk keeps them in registers.
+  /// Shared = true: several threads mark at once (atomic test-and-set); false: this marker is
+  /// the only writer (plain read-modify-write, no locked instruction).
+  template <bool Shared = true>
   struct Marker {
     const uint32_t* ax;
     const uint32_t* ay;
@@ -116,14 +120,19 @@ class Bitmap {
         return false;
       const uint32_t idx = ax[ux] + ay[uy] + az[uz];
       const uint64_t mask = uint64_t{1} << (idx & 63);
-      std::atomic_ref<uint64_t> word(words[idx >> 6]);
-      if (!(word.load(std::memory_order_relaxed) & mask))
-        word.fetch_or(mask, std::memory_order_relaxed);
+      if constexpr (Shared) {
+        std::atomic_ref<uint64_t> word(words[idx >> 6]);
+        if (!(word.load(std::memory_order_relaxed) & mask))
+          word.fetch_or(mask, std::memory_order_relaxed);
+      } else {
+        words[idx >> 6] |= mask;
+      }
       return true;
     }
   };
-  Marker marker() {
-    return Marker{axis_[0].data(), axis_[1].data(), axis_[2].data(), bits_.data(),
+  template <bool Shared = true>
+  Marker<Shared> marker() {
+    return Marker<Shared>{axis_[0].data(), axis_[1].data(), axis_[2].data(), bits_.data(),
                   {lo_[0], lo_[1], lo_[2]}, {extent_[0], extent_[1], extent_[2]}};
   }
 
@@ -135,6 +144,41 @@ class Bitmap {
     if ((ux >= extent_[0]) | (uy >= extent_[1]) | (uz >= extent_[2])) return;
     const uint32_t idx = axis_[0][ux] + axis_[1][uy] + axis_[2][uz];
     bits_[idx >> 6] &= ~(uint64_t{1} << (idx & 63));
+  }
+
+  /// The box the bitmap covers: lo(a) (a multiple of 8) .. lo(a) + extent(a) - 1 on axis a.
+  uint32_t lo(int a) const { return lo_[a]; }
+  uint32_t extent(int a) const { return extent_[a]; }
+
+  /// Sets the bit of every cell whose byte is non-zero in `bytes`, one byte per cell of this
+  /// bitmap's box in x-fastest order (index ux + extent(0) * (uy + extent(1) * uz), the layout of
+  /// ByteMap). Each run of 8 x-cells of a brick becomes its 8 bits by a multiply and a table.
+  void or_bytes(const Exec& exec, const uint8_t* bytes) {
+    // Brick-local Morton position of x = 0..3 (bits 0, 1, 8, 9 of spread3 (x)); x = 4..7 add 64,
+    // which is the next word (bit 6 of a position comes only from x).
+    static constexpr uint16_t kSpread4[16] = {0x000, 0x001, 0x002, 0x003, 0x100, 0x101, 0x102,
+                                              0x103, 0x200, 0x201, 0x202, 0x203, 0x300, 0x301,
+                                              0x302, 0x303};
+    const uint64_t row = extent_[0], plane = uint64_t{extent_[0]} * extent_[1];
+    const uint64_t bricks_xy = uint64_t{bricks_[0]} * bricks_[1];
+    parallel_for(exec, bricks_[2], [&](size_t bz) {  // brick layers own disjoint words
+      for (uint32_t z = 0; z < 8; ++z)
+        for (uint32_t y = 0; y < extent_[1]; ++y) {
+          const uint8_t* line = bytes + (8 * bz + z) * plane + y * row;
+          const uint32_t base = static_cast<uint32_t>(
+              (octree_keys::spread_bits3(y & 7) << 1) | (octree_keys::spread_bits3(z) << 2));
+          uint64_t* brick_words = bits_.data() + 8 * (bz * bricks_xy + uint64_t{y >> 3} * bricks_[0]);
+          for (uint32_t bx = 0; bx < bricks_[0]; ++bx) {
+            uint64_t v;
+            std::memcpy(&v, line + 8 * bx, 8);
+            if (v == 0) continue;
+            v = ((v & 0x0101010101010101ull) * 0x0102040810204080ull) >> 56;  // bit i = byte i
+            uint64_t* w = brick_words + 8 * bx + (base >> 6);
+            w[0] |= static_cast<uint64_t>(kSpread4[v & 15]) << (base & 63);
+            w[1] |= static_cast<uint64_t>(kSpread4[v >> 4]) << (base & 63);
+          }
+        }
+    });
   }
 
   /// Morton codes of the set cells, ascending.
@@ -178,6 +222,34 @@ class Bitmap {
   uint32_t lo_[3], bricks_[3], extent_[3];
   std::vector<uint32_t> axis_[3];
   HugeVector<uint64_t> bits_;
+};
+
+/// A cell set as one byte per cell (0 or 1) of a Bitmap's box, x fastest: a ray walk moves the
+/// index by a constant stride per axis step, so the vectorized walk
+/// (kernels/octree_ray_walk_simd.hpp) keeps the index in a register and marks a cell with one
+/// store. Bitmap::or_bytes turns it into bits.
+class ByteMap {
+ public:
+  explicit ByteMap(const Bitmap& layout) {
+    uint64_t cells = 1;
+    for (int a = 0; a < 3; ++a) {
+      lo_[a] = layout.lo(a);
+      extent_[a] = layout.extent(a);
+      stride_[a] = static_cast<int64_t>(cells);
+      cells *= extent_[a];
+    }
+    bytes_.assign(cells, 0);
+  }
+  uint8_t* data() { return bytes_.data(); }
+  const uint8_t* data() const { return bytes_.data(); }
+  uint32_t lo(int a) const { return lo_[a]; }
+  uint32_t extent(int a) const { return extent_[a]; }
+  int64_t stride(int a) const { return stride_[a]; }
+
+ private:
+  uint32_t lo_[3], extent_[3];
+  int64_t stride_[3];
+  HugeVector<uint8_t> bytes_;
 };
 
 }  // namespace dualmap::cell_bitmap

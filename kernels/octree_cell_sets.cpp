@@ -8,12 +8,14 @@
 #include <atomic>
 #include <bit>
 #include <cmath>
+#include <mutex>
 #include <numeric>
 
 #include "kernels/cell_bitmap.hpp"
 #include "kernels/huge_pages.hpp"
 #include "kernels/octree_keys.hpp"
 #include "kernels/octree_ray_walk.hpp"
+#include "kernels/octree_ray_walk_simd.hpp"
 
 namespace dualmap {
 
@@ -30,50 +32,88 @@ RayKeys ray_keys_bitmap(const Exec& exec, const OctreeGrid& grid, const Rays& ra
                         double max_range, uint64_t max_cells) {
   const OctreeKeyParams p = make_key_params(grid, max_range, rays.count);
   const size_t n = rays.count;
-  const size_t blocks = (n + kWalkBlock - 1) / kWalkBlock;
   auto origin_of = [&](size_t i) { return rays.origins ? rays.origins + 3 * i : rays.origin; };
+  // Chunks of rays as the back-end splits them (parallel_for_chunks: about 1024 rays each).
+  // Only order-independent results leave a chunk (box union, set bits, sorted spill, sums), so
+  // nothing depends on the split or the thread count.
+  std::mutex merge_mutex;
 
   // Pass 1: each ray's segment, occupied cell and flags; the key box of all walked segments.
   HugeVector<octree_keys::RaySegment> seg(n);
-  std::vector<cell_bitmap::KeyBox> block_box(blocks);
-  parallel_for(exec, blocks, [&](size_t b) {
-    cell_bitmap::KeyBox box;
-    for (size_t i = b * kWalkBlock, e = std::min(n, i + kWalkBlock); i < e; ++i) {
+  cell_bitmap::KeyBox box;
+  parallel_for_chunks(exec, n, [&](size_t begin, size_t end) {
+    cell_bitmap::KeyBox chunk_box;
+    for (size_t i = begin; i < end; ++i) {
       seg[i] = octree_keys::ray_segment(p, origin_of(i), rays.ends + 3 * i);
       if (!seg[i].walk) continue;
-      box.add(seg[i].key_origin);
-      box.add(seg[i].key_end);
+      chunk_box.add(seg[i].key_origin);
+      chunk_box.add(seg[i].key_end);
     }
-    block_box[b] = box;
+    std::lock_guard<std::mutex> lock(merge_mutex);
+    box.add(chunk_box);
   });
-  cell_bitmap::KeyBox box;
-  for (const auto& b : block_box) box.add(b);
   box.pad(1, 2u * p.half_size);  // one cell of margin for rounding at the segment ends
   uint64_t centre[3];
   box.mean(centre);
-  cell_bitmap::Bitmap bitmap(cell_bitmap::choose_box(box, centre, max_cells));
+  // A box of at most kRayByteMapMaxCells (and within max_cells) is walked into a byte map by
+  // the vectorized walk, then packed into the bitmap; a larger one is marked bit by bit in a
+  // bitmap of at most max_cells around the mean key.
+  const bool bytes = cell_bitmap::brick_cells(box) <= std::min(kRayByteMapMaxCells, max_cells);
+  cell_bitmap::Bitmap bitmap(bytes ? box : cell_bitmap::choose_box(box, centre, max_cells));
 
-  // Pass 2: walk every segment, set the bits of its cells. A cell outside the bitmap's box (long
-  // rays of a large scan) goes to its block's overflow list, sorted and merged at the end.
-  std::vector<uint64_t> block_crossed(blocks, 0);
-  std::vector<std::vector<uint64_t>> overflow(blocks);
-  parallel_for(exec, blocks, [&](size_t b) {
-    const cell_bitmap::Bitmap::Marker marker = bitmap.marker();
-    std::vector<uint64_t>* const spill = &overflow[b];
-    auto mark = [&marker, spill](int32_t x, int32_t y, int32_t z) {
+  // Pass 2: walk every segment, mark its cells. A cell outside the box (long rays of a large
+  // scan) goes to the spill list, sorted and merged at the end. With one thread the marks are
+  // plain stores; with several, relaxed atomic ones.
+  const bool shared = !(thread_count(exec) == 1 || exec.backend == Backend::Serial);
+  uint64_t crossed = 0;
+  std::vector<uint64_t> spilled;
+  auto walk_chunk = [&](size_t begin, size_t end, auto&& walk) {
+    std::vector<uint64_t> spill;
+    auto to_spill = [&spill](int32_t x, int32_t y, int32_t z) {
       const uint32_t key[3] = {static_cast<uint32_t>(x), static_cast<uint32_t>(y),
                                static_cast<uint32_t>(z)};
-      if (!marker.mark(key[0], key[1], key[2])) [[unlikely]]
-        spill->push_back(octree_keys::morton_encode(key));
+      spill.push_back(octree_keys::morton_encode(key));
     };
-    uint64_t crossed = 0;
-    for (size_t i = b * kWalkBlock, e = std::min(n, i + kWalkBlock); i < e; ++i)
-      if (seg[i].walk) crossed += octree_keys::walk_segment(p, origin_of(i), seg[i], mark);
-    block_crossed[b] = crossed;
-  });
+    const uint64_t count = walk(begin, end, to_spill);
+    std::lock_guard<std::mutex> lock(merge_mutex);
+    crossed += count;
+    spilled.insert(spilled.end(), spill.begin(), spill.end());
+  };
+  auto run = [&](auto&& walk) {
+    if (!shared) walk_chunk(0, n, walk);
+    else parallel_for_chunks(exec, n, [&](size_t b, size_t e) { walk_chunk(b, e, walk); });
+  };
+  if (bytes) {
+    cell_bitmap::ByteMap map(bitmap);
+    const auto view = octree_keys::ByteMapView::of(map, p);
+    auto walk = [&](size_t begin, size_t end, auto& to_spill) {
+      return shared ? octree_keys::walk_segments_bytes<true>(p, seg.data(), begin, end,
+                                                             origin_of, view, to_spill)
+                    : octree_keys::walk_segments_bytes<false>(p, seg.data(), begin, end,
+                                                              origin_of, view, to_spill);
+    };
+    run(walk);
+    bitmap.or_bytes(exec, map.data());
+  } else {
+    auto walk = [&](size_t begin, size_t end, auto& to_spill) {
+      auto by_bits = [&](const auto& marker) {
+        auto mark = [&](int32_t x, int32_t y, int32_t z) {
+          if (!marker.mark(static_cast<uint32_t>(x), static_cast<uint32_t>(y),
+                           static_cast<uint32_t>(z))) [[unlikely]]
+            to_spill(x, y, z);
+        };
+        uint64_t count = 0;
+        for (size_t i = begin; i < end; ++i)
+          if (seg[i].walk) count += octree_keys::walk_segment(p, origin_of(i), seg[i], mark);
+        return count;
+      };
+      return shared ? by_bits(bitmap.marker<true>()) : by_bits(bitmap.marker<false>());
+    };
+    run(walk);
+  }
 
   RayKeys out;
-  for (uint64_t c : block_crossed) out.crossed += c;
+  out.crossed = crossed;
   std::vector<uint64_t> occupied;
   occupied.reserve(n);
   for (size_t i = 0; i < n; ++i) {
@@ -87,8 +127,6 @@ RayKeys ray_keys_bitmap(const Exec& exec, const OctreeGrid& grid, const Rays& ra
   for (uint64_t code : occupied) bitmap.clear_code(code);
   std::vector<uint64_t> free_cells = bitmap.sorted_codes(exec);
 
-  std::vector<uint64_t> spilled;
-  for (const auto& s : overflow) spilled.insert(spilled.end(), s.begin(), s.end());
   if (!spilled.empty()) {
     sort_unique(exec, spilled);
     subtract_sorted(spilled, occupied);
@@ -135,7 +173,7 @@ PointKeys point_cells(const Exec& exec, const OctreeGrid& grid, const float* xyz
     std::vector<std::vector<uint64_t>> overflow(blocks);  // points outside the bitmap's box
     parallel_for(exec, blocks, [&](size_t b) {
       if (block_missing[b] == std::min(n - b * kWalkBlock, kWalkBlock)) return;
-      const cell_bitmap::Bitmap::Marker marker = bitmap.marker();
+      const auto marker = bitmap.marker<true>();
       for (size_t i = b * kWalkBlock, e = std::min(n, i + kWalkBlock); i < e; ++i) {
         uint32_t k[3];
         if (octree_keys::point_to_key(p, xyz + 3 * i, k) && !marker.mark(k[0], k[1], k[2]))

@@ -68,6 +68,9 @@ RayKeys ray_keys(const Exec& exec, const OctreeGrid& grid, const Rays& rays,
 
 /// Most cells (1 bit each: 32 MiB) of the bitmap ray_keys marks.
 inline constexpr uint64_t kRayBitmapMaxCells = uint64_t{1} << 28;
+/// Most cells (1 byte each: 16 MiB) of the byte map ray_keys walks into (vectorized walk); a
+/// larger key box is marked in the bitmap, bit by bit.
+inline constexpr uint64_t kRayByteMapMaxCells = uint64_t{1} << 24;
 /// Most cells (2 MiB) of the bitmap point_cells marks.
 inline constexpr uint64_t kPointBitmapMaxCells = uint64_t{1} << 24;
 
