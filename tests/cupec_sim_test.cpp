@@ -2,8 +2,8 @@
 // fixed seeds) against their ground truth with SegComp at T = 0.8 (regions of >= 100 points).
 // The bars: >= 95 % correct detections, over + under <= 3 %, mean angle <= 0.5 deg,
 // boundary error with ExpandSegment <= half of plain region growing. Asserted as bars where
-// they are met; where not (polyhedra: two faces the mesh has no triangle on; office's boundary
-// ratio), the measured level is asserted and docs/cupec.md gives the numbers.
+// they are met; where not (polyhedra: the two leaves of the 10-degree hinge), the measured
+// level is asserted and docs/cupec.md gives the numbers.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -70,8 +70,9 @@ TEST(CupecSim, Office) {
   EXPECT_GE(s.with_expand.correct, bar_95(s.gt));  // measured 16 of 16
   EXPECT_LE(s.with_expand.over + s.with_expand.under, bar_3(s.gt));
   EXPECT_LE(s.with_expand.angle_error_mean_deg, 0.5);
-  // Bar 0.5 not met: measured 0.0180 vs 0.0301 (ratio 0.60), docs/cupec.md.
-  EXPECT_LE(s.with_expand.boundary_error_correct, 0.62 * s.without_expand.boundary_error_correct);
+  // Measured 0.0139 vs 0.0301 (ratio 0.46) with the second ExpandSegment pass (0.60 without
+  // it: expand_again in host/seg/cupec/expand_segment.cpp).
+  EXPECT_LE(s.with_expand.boundary_error_correct, 0.5 * s.without_expand.boundary_error_correct);
 }
 
 TEST(CupecSim, Polyhedra) {
@@ -114,6 +115,55 @@ TEST(CupecSim, CurvedSceneSegmentsStayWithinSigmaP) {
     EXPECT_LE(f.rms, p.sigma_p) << "segment " << k;
   }
   EXPECT_GE(seg.segment_count(), 5);
+}
+
+// Not run by ctest (DISABLED_): the seed sweep behind docs/cupec.md's table of the second
+// ExpandSegment pass. Run it with
+//   build/tests/test_cupec_sim --gtest_also_run_disabled_tests --gtest_filter='*SeedSweep*'
+// It prints, per scene, the SegComp totals over scan seeds 1-3 x method seeds 1-2 for one
+// and two ExpandSegment passes, and the mean boundary errors (with either, and without).
+TEST(CupecSim, DISABLED_SeedSweep) {
+  const Exec exec{Backend::Tbb, 2};
+  for (const char* name : {"office", "polyhedra", "random", "room", "corridor", "stairs"}) {
+    int gt = 0, correct[2] = {0, 0}, over_under[2] = {0, 0};
+    double boundary[3] = {0, 0, 0};
+    int runs = 0;
+    for (uint64_t scan_seed = 1; scan_seed <= 3; ++scan_seed) {
+      const sim::SceneDesc desc = sim::builtin_scene(name, scan_seed);
+      sim::ScannerConfig cfg;
+      cfg.seed = scan_seed;
+      const sim::RayScene rays(sim::triangulate_scene(desc));
+      const Scan scan = sim::simulate_scan(
+          rays, cfg, sim::sensor_pose(desc.sensor.position, desc.sensor.yaw_deg), exec);
+      const Mesh mesh = build_mesh(exec, scan);
+      const Normals normals = estimate_normals(exec, scan, mesh);
+      SegCompParams sp;
+      sp.min_size = 100;
+      for (uint64_t method_seed = 1; method_seed <= 2; ++method_seed) {
+        CupecParams p;
+        p.seed = method_seed;
+        for (int passes = 1; passes <= 2; ++passes) {
+          p.expand_passes = passes;
+          const SegCompResult r = segcomp(scan.rows, scan.cols, scan.label,
+                                          segment_cupec(exec, scan, mesh, normals, p).label,
+                                          scan.xyz, sp);
+          if (passes == 1) gt += static_cast<int>(r.gt.size());
+          correct[passes - 1] += r.correct;
+          over_under[passes - 1] += r.over + r.under;
+          boundary[passes - 1] += r.boundary_error_correct;
+        }
+        p.expand = false;
+        boundary[2] += segcomp(scan.rows, scan.cols, scan.label,
+                               segment_cupec(exec, scan, mesh, normals, p).label, scan.xyz, sp)
+                           .boundary_error_correct;
+        ++runs;
+      }
+    }
+    std::printf("%s: correct %d (over+under %d) with 1 pass, %d (%d) with 2, of %d; boundary "
+                "error %.4f (1 pass) %.4f (2 passes) %.4f (no ExpandSegment)\n",
+                name, correct[0], over_under[0], correct[1], over_under[1], gt,
+                boundary[0] / runs, boundary[1] / runs, boundary[2] / runs);
+  }
 }
 
 }  // namespace

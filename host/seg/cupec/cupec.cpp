@@ -77,6 +77,11 @@ Segmentation segment_cupec(const Exec& exec, const Scan& scan, const Mesh& mesh,
       expand_ms += ms_since(te);
     }
   }
+  if (params.expand && params.expand_passes > 1) {
+    auto te = clock::now();
+    cupec::expand_again(s);  // beyond the report: expand_segment.cpp says why
+    expand_ms += ms_since(te);
+  }
   out.stage_ms.emplace_back("cupec grow (Alg. 1)", grow_ms);
   out.stage_ms.emplace_back("cupec expand (Alg. 2-3)", expand_ms);
 

@@ -34,6 +34,10 @@ struct CupecParams {
   int min_size = 30;           ///< segments with fewer points end with label 0 (>= 1)
   uint64_t seed = 1;           ///< seed of the generator that picks Alg. 1's random seeds
   bool expand = true;          ///< run ExpandSegment (Alg. 2); false = plain region growing
+  /// ExpandSegment passes: 1 = the report's (Alg. 1 line 8, each segment right after it is
+  /// grown); 2 (default) = and once more for every segment after Alg. 1 has assigned all
+  /// points (beyond the report, measured: expand_again in expand_segment.cpp). 1 or 2.
+  int expand_passes = 2;
   int refits = 2;              ///< least-squares refit + regrow rounds in Alg. 1 line 7 (>= 0)
   bool regrow_normal_test = false;  ///< keep criterion (3) when regrowing after a refit
                                     ///< (region_growing.cpp says why it is off by default)

@@ -138,4 +138,58 @@ ExpandStats expand_segment(State& s, int32_t f, std::vector<int32_t>& members) {
   return st;
 }
 
+ExpandStats expand_again(State& s) {
+  // Why a second pass. Alg. 1 calls ExpandSegment(F_j) (line 8) right after F_j is grown, when
+  // F_j's only neighbours are the segments created before it. A segment F_k created later,
+  // from points F_j's plane did not take, meets F_j only in F_k's own ExpandSegment, with F_k's
+  // plane — often the less reliable one: the late segments are the small leftovers along
+  // boundaries, whose plane is fitted to a few points next to an edge. So a boundary between
+  // a large early segment and a late fragment is never cut with the large segment's plane, and
+  // fragments that lie on it (within sigma_p, criterion (2)) stay separate and are dropped
+  // below min_size. Running Alg. 2 once more for every segment, now that all its neighbours
+  // exist, cuts every boundary with the planes of both sides. Measured (docs/cupec.md, scan
+  // seeds 1-3 x method seeds 1-2, SegComp T = 0.8): boundary error with ExpandSegment on
+  // office 0.0147 -> 0.0111 (plain growth 0.0301), polyhedra 0.0155 -> 0.0066 (0.0421).
+  ExpandStats total;
+  const size_t ids = s.planes.size();
+  // The segments' vertices, bucketed by segment id at the start of the pass. Until its turn a
+  // segment only loses vertices (to the earlier ones expanding), so its bucket less those
+  // lost is its point set when its turn comes; expand_segment appends what it then takes.
+  std::vector<int32_t>& start = s.count;
+  std::vector<int32_t>& by_segment = s.sorted;
+  start.assign(ids + 1, 0);
+  for (size_t v = 0; v < s.n; ++v)
+    if (s.seg[v] > 0) ++start[s.seg[v] + 1];
+  for (size_t id = 1; id < ids; ++id) start[id + 1] += start[id];
+  by_segment.resize(static_cast<size_t>(start[ids]));
+  std::vector<int32_t>& fill = s.dense;
+  fill.assign(start.begin(), start.end());
+  for (size_t v = 0; v < s.n; ++v)
+    if (s.seg[v] > 0) by_segment[fill[s.seg[v]]++] = static_cast<int32_t>(v);
+  std::vector<int32_t>& members = s.list_a;
+  for (size_t id = 1; id < ids; ++id) {
+    const int32_t f = static_cast<int32_t>(id);
+    if (s.size[f] < s.params.expand_min_size) continue;
+    members.clear();
+    for (int32_t h = start[id]; h < start[id + 1]; ++h)
+      if (s.seg[by_segment[h]] == f) members.push_back(by_segment[h]);
+    // F's plane for this pass: the least-squares plane of its points now (the first pass and
+    // the earlier segments' turns have moved points since it was fitted after growth).
+    if (members.size() >= 3) {
+      const PlaneFit fit = s.fit(members);
+      if (fit.ok) s.planes[f] = fit.plane;
+    }
+    const ExpandStats st = expand_segment(s, f, members);
+    total.neighbours += st.neighbours;
+    total.grown += st.grown;
+    total.connected += st.connected;
+    total.wave_cuts += st.wave_cuts;
+    total.side_cuts += st.side_cuts;
+    total.min_cuts += st.min_cuts;
+    total.parallel += st.parallel;
+    total.taken += st.taken;
+  }
+  return total;
+}
+
 }  // namespace dualmap::cupec

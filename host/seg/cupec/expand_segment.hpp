@@ -24,4 +24,9 @@ struct ExpandStats {
 /// takes). F's plane s.planes[f] stays fixed during the expansion; the neighbours keep theirs.
 ExpandStats expand_segment(State& s, int32_t f, std::vector<int32_t>& members);
 
+/// A second ExpandSegment pass, beyond the report, once Alg. 1 has assigned every point: every
+/// segment of at least params.expand_min_size points, in creation order, runs expand_segment
+/// again against all its neighbours (expand_segment.cpp says why). Returns the summed stats.
+ExpandStats expand_again(State& s);
+
 }  // namespace dualmap::cupec
