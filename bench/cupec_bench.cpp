@@ -2,6 +2,8 @@
 // office scan and on PCL's 480 x 640 table_scene_mug frame, with points/s per stage as counters.
 #include <benchmark/benchmark.h>
 
+#include <time.h>
+
 #include <chrono>
 #include <filesystem>
 
@@ -27,10 +29,19 @@ Scan office_scan() {
   return sim::simulate_scan(rays, cfg, sim::sensor_pose(desc.sensor.position, desc.sensor.yaw_deg));
 }
 
+/// CPU time of the whole process (all threads), seconds: on a loaded machine the wall time
+/// counts the waits for a core, this counts the work.
+double process_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 void run_end_to_end(benchmark::State& state, const Scan& scan, Backend backend,
                     const NormalParams& np = {}) {
   const Exec exec{backend, 2};
   double mesh_s = 0, normals_s = 0, grow_s = 0, expand_s = 0, other_s = 0;
+  double mesh_cpu = 0, normals_cpu = 0, segment_cpu = 0;
   int segments = 0;
   {  // check the result before timing
     const Mesh m = build_mesh(exec, scan);
@@ -39,13 +50,20 @@ void run_end_to_end(benchmark::State& state, const Scan& scan, Backend backend,
   }
   using clock = std::chrono::steady_clock;
   for (auto _ : state) {
+    const double c0 = process_cpu_s();
     const auto t0 = clock::now();
     const Mesh mesh = build_mesh(exec, scan);
     const auto t1 = clock::now();
+    const double c1 = process_cpu_s();
     const Normals normals = estimate_normals(exec, scan, mesh, np);
     const auto t2 = clock::now();
+    const double c2 = process_cpu_s();
     const Segmentation seg = segment_cupec(exec, scan, mesh, normals);
     benchmark::DoNotOptimize(seg.label.data());
+    const double c3 = process_cpu_s();
+    mesh_cpu += c1 - c0;
+    normals_cpu += c2 - c1;
+    segment_cpu += c3 - c2;
     mesh_s += std::chrono::duration<double>(t1 - t0).count();
     normals_s += std::chrono::duration<double>(t2 - t1).count();
     for (const auto& [name, ms] : seg.stage_ms) {
@@ -63,6 +81,12 @@ void run_end_to_end(benchmark::State& state, const Scan& scan, Backend backend,
   state.counters["expand_pts/s"] = n / expand_s;
   state.counters["setup+fit_pts/s"] = n / other_s;
   state.counters["pts/s"] = benchmark::Counter(n, benchmark::Counter::kIsRate);
+  // Work per scan in CPU milliseconds of all threads (stage by stage): on a quiet 2-core
+  // machine the wall time of a parallel stage is about half of it.
+  const double it = static_cast<double>(state.iterations());
+  state.counters["mesh_cpu_ms"] = 1e3 * mesh_cpu / it;
+  state.counters["normals_cpu_ms"] = 1e3 * normals_cpu / it;
+  state.counters["cupec_cpu_ms"] = 1e3 * segment_cpu / it;
 }
 
 void BM_CupecOffice181x361(benchmark::State& state) {
