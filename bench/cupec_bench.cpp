@@ -15,6 +15,7 @@
 #include "host/sim/scene.hpp"
 #include "kernels/mesh.hpp"
 #include "kernels/normals.hpp"
+#include "kernels/normals_element.hpp"
 
 namespace dualmap {
 namespace {
@@ -111,6 +112,40 @@ BENCHMARK(BM_CupecOffice181x361TriangleNormals)
     ->Arg(static_cast<int>(Backend::Tbb))
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+/// The PCA 5 x 5 normals of the office scan alone: arg 0 = the per-element reference loop
+/// (gpu::normal_at for every vertex, serial: what estimate_normals ran before its row loop),
+/// 1 = estimate_normals serial, 2 = estimate_normals TBB x 2 (the same bits, NormalsPcaRows).
+void BM_PcaNormalsOffice181x361(benchmark::State& state) {
+  static const Scan scan = office_scan();
+  static const Mesh mesh = build_mesh(Exec{Backend::Serial, 1}, scan);
+  const NormalParams np;
+  const gpu::NormalParamsGpu prm = normal_params_gpu(scan, np);
+  Normals ref;
+  ref.n.resize(3 * scan.size());
+  ref.planarity.resize(scan.size());
+  for (auto _ : state) {
+    if (state.range(0) == 0) {
+      for (int r = 0; r < scan.rows; ++r)
+        for (int c = 0; c < scan.cols; ++c) {
+          const size_t i = static_cast<size_t>(r) * scan.cols + c;
+          gpu::vec3 n;
+          gpu::normal_at(scan.xyz.data(), mesh.tri.data(), mesh.nbr.data(), r, c, prm, n,
+                         ref.planarity[i]);
+          gpu::store_point(ref.n.data(), static_cast<gpu::uint>(i), n);
+        }
+      benchmark::DoNotOptimize(ref.n.data());
+    } else {
+      const Exec exec{state.range(0) == 1 ? Backend::Serial : Backend::Tbb, 2};
+      const Normals n = estimate_normals(exec, scan, mesh, np);
+      benchmark::DoNotOptimize(n.n.data());
+    }
+  }
+  state.counters["pts/s"] = benchmark::Counter(
+      static_cast<double>(scan.size()) * static_cast<double>(state.iterations()),
+      benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_PcaNormalsOffice181x361)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 void BM_CupecTableSceneMug(benchmark::State& state) {
   // The data sits beside the checkout: <source>/../shared/data/real (bench/CMakeLists.txt).
