@@ -13,8 +13,18 @@ namespace dualmap::simplify_detail {
 
 class MeshBuilder {
  public:
+  /// The grid-to-output index map is a per-thread buffer kept across calls (no fresh pages
+  /// per scan): one MeshBuilder per thread at a time.
   MeshBuilder(const std::vector<float>& grid_xyz, const Segmentation& seg)
-      : grid_(grid_xyz), seg_(seg), index_(grid_xyz.size() / 3, kNone) {}
+      : grid_(grid_xyz), seg_(seg), index_(index_buffer()) {
+    index_.assign(grid_xyz.size() / 3, kNone);
+  }
+  /// Room for `vertices` vertices and `triangles` planar triangles without reallocation.
+  void reserve(size_t vertices, size_t triangles) {
+    out_.xyz.reserve(3 * vertices);
+    out_.tri.reserve(3 * triangles);
+    out_.segment.reserve(triangles);
+  }
 
   /// Index of grid vertex g in the output (copied on first use).
   uint32_t grid_vertex(size_t g) {
@@ -60,9 +70,13 @@ class MeshBuilder {
   Eigen::Vector3d at(uint32_t v) const {
     return {out_.xyz[3 * v], out_.xyz[3 * v + 1], out_.xyz[3 * v + 2]};
   }
+  static std::vector<uint32_t>& index_buffer() {
+    static thread_local std::vector<uint32_t> buffer;
+    return buffer;
+  }
   const std::vector<float>& grid_;
   const Segmentation& seg_;
-  std::vector<uint32_t> index_;
+  std::vector<uint32_t>& index_;
   PlanarMesh out_;
 };
 

@@ -23,19 +23,26 @@ PlanarMesh squares(const Mesh& mesh, const Segmentation& seg, const std::vector<
   const int crows = rows - 1, ccols = cols - 1;
   auto vid = [&](int r, int c) { return static_cast<size_t>(r) * cols + c; };
   auto cid = [&](int r, int c) { return static_cast<size_t>(r) * ccols + c; };
+  // Scratch kept across calls on this thread (no fresh pages per scan).
+  static thread_local std::vector<int32_t> cell_seg;
+  static thread_local std::vector<char> taken, in_fan, corner;
+  const size_t cells = static_cast<size_t>(crows) * ccols;
   // A cell belongs to segment k when both its triangles do.
-  std::vector<int32_t> cell_seg(static_cast<size_t>(crows) * ccols, 0);
+  cell_seg.assign(cells, 0);
+  size_t grid_triangles = 0;
   for (int r = 0; r < crows; ++r)
     for (int c = 0; c < ccols; ++c) {
       const size_t a = vid(r, c);
       const int32_t k = seg.label[a];
-      if (triangle_in_segment(mesh, seg.label, a, kTriUpper, k) &&
-          triangle_in_segment(mesh, seg.label, a, kTriLower, k))
-        cell_seg[cid(r, c)] = k;
+      const bool upper = triangle_in_segment(mesh, seg.label, a, kTriUpper, k);
+      const bool lower = triangle_in_segment(mesh, seg.label, a, kTriLower, k);
+      grid_triangles += upper + lower;
+      if (upper && lower) cell_seg[cid(r, c)] = k;
     }
   // Greedy maximal squares, row-major: from each free cell the largest free square of one
   // segment with that cell as its top-left corner.
-  std::vector<char> taken(cell_seg.size(), 0), in_fan(cell_seg.size(), 0);
+  taken.assign(cells, 0);
+  in_fan.assign(cells, 0);
   std::vector<Square> fans;
   for (int r = 0; r < crows; ++r)
     for (int c = 0; c < ccols; ++c) {
@@ -60,7 +67,9 @@ PlanarMesh squares(const Mesh& mesh, const Segmentation& seg, const std::vector<
     }
   // A perimeter vertex of a fan is kept when it is a fan corner or touches a cell outside every
   // fan: then both sides of every fan edge use the same vertices (no T-junctions).
-  std::vector<char> corner(static_cast<size_t>(rows) * cols, 0);
+  corner.assign(static_cast<size_t>(rows) * cols, 0);
+  // At most every grid vertex plus a centre per fan, and no more triangles than the grid's.
+  out.reserve(static_cast<size_t>(rows) * cols + fans.size(), grid_triangles);
   for (const Square& q : fans)
     for (int dr : {0, q.s})
       for (int dc : {0, q.s}) corner[vid(q.r + dr, q.c + dc)] = 1;

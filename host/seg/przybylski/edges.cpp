@@ -30,16 +30,17 @@ void vertex_masks(const float* xyz, const float* nrm, const uint8_t* nbr, int ro
     const size_t j = static_cast<size_t>(rr) * static_cast<size_t>(cols) + static_cast<size_t>(cc);
     const float dx = xyz[3 * j] - px, dy = xyz[3 * j + 1] - py, dz = xyz[3 * j + 2] - pz;
     const float dist = std::sqrt(dx * dx + dy * dy + dz * dz);
-    if (!(dist < max_step)) continue;  // condition 2 (NaN: an invalid neighbour fails)
-    near_out |= static_cast<uint8_t>(1u << k);
-    if (!has_normal || !std::isfinite(nrm[3 * j])) continue;
+    // The conditions as flags, combined without branches (a mispredicted branch per edge
+    // cost more than computing all three).
+    const bool near = dist < max_step;  // condition 2 (NaN: an invalid neighbour fails)
     const float dot_n = nx * nrm[3 * j] + ny * nrm[3 * j + 1] + nz * nrm[3 * j + 2];
-    if (!(std::fabs(dot_n) > params.min_normal_dot)) continue;  // condition 3
+    const bool normals = has_normal & std::isfinite(nrm[3 * j]) &
+                         (std::fabs(dot_n) > params.min_normal_dot);  // condition 3
     // Condition 4: the step stays near the tangent plane (a duplicate point has no step).
-    if (dist > 0.0f &&
-        !(std::fabs((nx * dx + ny * dy + nz * dz) / dist) < params.max_step_normal_dot))
-      continue;
-    primary_out |= static_cast<uint8_t>(1u << k);
+    const bool tangent = !(dist > 0.0f) |
+                         (std::fabs((nx * dx + ny * dy + nz * dz) / dist) < params.max_step_normal_dot);
+    near_out |= static_cast<uint8_t>(near << k);
+    primary_out |= static_cast<uint8_t>((near & normals & tangent) << k);
   }
 }
 

@@ -24,17 +24,30 @@ struct EdgeMasks {
 EdgeMasks edge_masks(const Exec& exec, const Scan& scan, const Mesh& mesh, const Normals& normals,
                      const PrzybylskiParams& params);
 
+/// The index step to mesh neighbour k (kNeighbourOffsets order) of a rows x cols grid.
+struct NeighbourSteps {
+  long step[6];
+  explicit NeighbourSteps(const Mesh& mesh) {
+    for (int k = 0; k < 6; ++k)
+      step[k] = kNeighbourOffsets[k][0] * static_cast<long>(mesh.cols) + kNeighbourOffsets[k][1];
+  }
+};
+
 /// Calls f(j) for every neighbour j of vertex i whose bit is set in `bits` (a mask of i).
 template <class F>
-inline void for_each_masked(const Mesh& mesh, size_t i, uint8_t bits, F&& f) {
-  const long cols = mesh.cols;
+inline void for_each_masked(const NeighbourSteps& steps, size_t i, uint8_t bits, F&& f) {
   unsigned b = bits & 0x3fu;
   while (b != 0) {  // set bits in ascending k, as kNeighbourOffsets
     const int k = __builtin_ctz(b);
     b &= b - 1;
-    f(static_cast<size_t>(static_cast<long>(i) + kNeighbourOffsets[k][0] * cols +
-                          kNeighbourOffsets[k][1]));
+    f(static_cast<size_t>(static_cast<long>(i) + steps.step[k]));
   }
+}
+
+/// The same, the steps taken from `mesh`.
+template <class F>
+inline void for_each_masked(const Mesh& mesh, size_t i, uint8_t bits, F&& f) {
+  for_each_masked(NeighbourSteps(mesh), i, bits, f);
 }
 
 }  // namespace dualmap::przybylski

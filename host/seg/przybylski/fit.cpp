@@ -3,51 +3,19 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 
+#include "host/seg/przybylski/segment_points.hpp"
 #include "host/seg/przybylski/stages.hpp"
+#include "host/seg/przybylski/tasks.hpp"
 
 namespace dualmap::przybylski {
 namespace {
 
 Eigen::Vector3d point_d(const Scan& scan, size_t i) { return scan.point(i).cast<double>(); }
 
-/// Moments of each segment's points taken relative to the segment's first point (keeps the
-/// covariance exact for coordinates far from the origin), and that reference point.
-struct LocalMoments {
-  std::vector<PlaneMoments> m;
-  std::vector<Eigen::Vector3d> ref;
-  std::vector<char> has_ref;
-};
-
-/// Pass `refs` (an earlier accumulation) to keep its reference points.
-LocalMoments accumulate(const Scan& scan, const std::vector<int32_t>& label, int count,
-                        const LocalMoments* refs = nullptr) {
-  LocalMoments lm;
-  lm.m.assign(count, {});
-  if (refs) {
-    lm.ref = refs->ref;
-    lm.has_ref = refs->has_ref;
-  } else {
-    lm.ref.assign(count, Eigen::Vector3d::Zero());
-    lm.has_ref.assign(count, 0);
-  }
-  for (size_t i = 0; i < label.size(); ++i) {
-    const int k = label[i];
-    if (k <= 0 || k > count) continue;
-    const Eigen::Vector3d p = point_d(scan, i);
-    if (!lm.has_ref[k - 1]) {
-      lm.ref[k - 1] = p;
-      lm.has_ref[k - 1] = 1;
-    }
-    lm.m[k - 1].add(p - lm.ref[k - 1]);
-  }
-  return lm;
-}
-
-/// The world-frame plane of segment k from its local moments, facing the scanner.
-PlaneFit fit_world(const LocalMoments& lm, int k, const Eigen::Vector3d& origin) {
-  const PlaneMoments& m = lm.m[k];
+/// The world-frame plane of moments m taken relative to point ref, facing the scanner.
+PlaneFit fit_world(const PlaneMoments& m, const Eigen::Vector3d& ref,
+                   const Eigen::Vector3d& origin) {
   if (m.count < 3) return {};
-  const Eigen::Vector3d ref = lm.ref[k];
   PlaneFit f = fit_plane(m, origin - (ref + m.centroid()));
   if (f.ok) f.plane.d += f.plane.n.dot(ref);  // n.(p - ref) = d_local -> n.p = d_local + n.ref
   return f;
@@ -82,52 +50,68 @@ double mean_absolute_deviation(const Scan& scan, const std::vector<int32_t>& lab
   return dev / static_cast<double>(n);
 }
 
-std::vector<SegmentFit> fit_segments(const Scan& scan, std::vector<int32_t>& label, int count,
-                                     const PrzybylskiParams& params) {
-  std::vector<SegmentFit> fits(count);
-  if (count <= 0) return fits;
-  const Eigen::Vector3d origin = sensor_origin(scan).cast<double>();
-  // First least-squares fit and the mean point-plane distance of each segment.
-  LocalMoments first = accumulate(scan, label, count);
-  std::vector<PlaneFit> pf(count);
-  for (int k = 0; k < count; ++k) pf[k] = fit_world(first, k, origin);
-  std::vector<double> sum_abs(count, 0.0);
-  for (size_t i = 0; i < label.size(); ++i) {
-    const int k = label[i] - 1;
-    if (k >= 0 && k < count && pf[k].ok)
-      sum_abs[k] += std::fabs(pf[k].plane.signed_distance(point_d(scan, i)));
-  }
-  std::vector<double> limit(count, 0.0);
-  for (int k = 0; k < count; ++k) {
-    if (!pf[k].ok) continue;
-    fits[k].mean_distance = sum_abs[k] / static_cast<double>(first.m[k].count);
-    limit[k] = std::max<double>(params.outlier_min, params.outlier_factor * fits[k].mean_distance);
-  }
-  // Points farther than the limit leave the segment ("lie on a different surface", §3).
-  for (size_t i = 0; i < label.size(); ++i) {
-    const int k = label[i] - 1;
-    if (k < 0 || k >= count || !pf[k].ok) continue;
-    if (std::fabs(pf[k].plane.signed_distance(point_d(scan, i))) > limit[k]) label[i] = 0;
+namespace {
+
+/// Stages 2-3 for the points pts[0..n) of one segment (ascending index): the moments are taken
+/// relative to the segment's first point (keeps the covariance exact for coordinates far from
+/// the origin); outliers get label 0.
+SegmentFit fit_one(const Scan& scan, const uint32_t* pts, size_t n, const Eigen::Vector3d& origin,
+                   const PrzybylskiParams& params, int32_t* label) {
+  SegmentFit fit;
+  if (n == 0) return fit;
+  const Eigen::Vector3d ref = point_d(scan, pts[0]);
+  // First least-squares fit and the mean point-plane distance.
+  PlaneMoments first;
+  for (size_t j = 0; j < n; ++j) first.add(point_d(scan, pts[j]) - ref);
+  const PlaneFit pf = fit_world(first, ref, origin);
+  if (pf.ok) {
+    double sum_abs = 0.0;
+    for (size_t j = 0; j < n; ++j)
+      sum_abs += std::fabs(pf.plane.signed_distance(point_d(scan, pts[j])));
+    fit.mean_distance = sum_abs / static_cast<double>(first.count);
+    const double limit =
+        std::max<double>(params.outlier_min, params.outlier_factor * fit.mean_distance);
+    // Points farther than the limit leave the segment ("lie on a different surface", §3).
+    for (size_t j = 0; j < n; ++j)
+      if (std::fabs(pf.plane.signed_distance(point_d(scan, pts[j]))) > limit) label[pts[j]] = 0;
   }
   // Second fit on the points kept, then eq. (1) with d-hat from the moments.
-  const LocalMoments second = accumulate(scan, label, count, &first);
-  std::vector<double> dhat(count, 0.0), dev(count, 0.0);
-  for (int k = 0; k < count; ++k) {
-    const PlaneFit f = fit_world(second, k, origin);
-    fits[k].size = static_cast<int>(second.m[k].count);
-    fits[k].ok = f.ok;
-    if (!f.ok) continue;
-    fits[k].plane = f.plane;
-    fits[k].width = in_plane_width(second.m[k]);
-    dhat[k] = f.plane.signed_distance(second.ref[k] + second.m[k].centroid());
-  }
-  for (size_t i = 0; i < label.size(); ++i) {
-    const int k = label[i] - 1;
-    if (k >= 0 && k < count && fits[k].ok)
-      dev[k] += std::fabs(fits[k].plane.signed_distance(point_d(scan, i)) - dhat[k]);
-  }
-  for (int k = 0; k < count; ++k)
-    if (fits[k].ok) fits[k].deviation = dev[k] / static_cast<double>(fits[k].size);
+  PlaneMoments second;
+  for (size_t j = 0; j < n; ++j)
+    if (label[pts[j]] != 0) second.add(point_d(scan, pts[j]) - ref);
+  const PlaneFit f = fit_world(second, ref, origin);
+  fit.size = static_cast<int>(second.count);
+  fit.ok = f.ok;
+  if (!f.ok) return fit;
+  fit.plane = f.plane;
+  fit.width = in_plane_width(second);
+  const double dhat = f.plane.signed_distance(ref + second.centroid());
+  double dev = 0.0;
+  for (size_t j = 0; j < n; ++j)
+    if (label[pts[j]] != 0) dev += std::fabs(f.plane.signed_distance(point_d(scan, pts[j])) - dhat);
+  fit.deviation = dev / static_cast<double>(fit.size);
+  return fit;
+}
+
+}  // namespace
+
+std::vector<SegmentFit> fit_segments(const Scan& scan, std::vector<int32_t>& label, int count,
+                                     const PrzybylskiParams& params) {
+  return fit_segments(Exec{Backend::Serial, 1}, scan, label, count, params);
+}
+
+std::vector<SegmentFit> fit_segments(const Exec& exec, const Scan& scan,
+                                     std::vector<int32_t>& label, int count,
+                                     const PrzybylskiParams& params) {
+  std::vector<SegmentFit> fits(count > 0 ? count : 0);
+  if (count <= 0) return fits;
+  const Eigen::Vector3d origin = sensor_origin(scan).cast<double>();
+  const SegmentPoints members = group_by_label(label, count);
+  // One task per segment: each reads and writes only its own points' labels.
+  parallel_for_tasks(exec, static_cast<size_t>(count), [&](size_t k) {
+    fits[k] = fit_one(scan, members.index.data() + members.offset[k], members.size(int(k) + 1),
+                      origin, params, label.data());
+  });
   return fits;
 }
 

@@ -1,6 +1,7 @@
 // Stage 5 of Przybylski & Putz §3: merging of similar neighbouring segments.
 #include <algorithm>
 #include <cmath>
+#include <unordered_map>
 
 #include "host/seg/przybylski/neighbours.hpp"
 #include "host/seg/przybylski/stages.hpp"
@@ -8,12 +9,21 @@
 namespace dualmap::przybylski {
 namespace {
 
-double mean_abs_distance(const Scan& scan, const std::vector<uint32_t>& points,
-                         const Plane& plane) {
-  if (points.empty()) return 0.0;
+/// Running sum of |distance| of a segment's points (in their list order) to another segment's
+/// plane, over the first `done` points. Point lists only grow at their end (absorb) and planes
+/// never change while merging, so a sum is extended, never recomputed: the same additions in
+/// the same order as a fresh sum, hence the same value.
+struct CrossSum {
   double sum = 0.0;
-  for (uint32_t i : points) sum += std::fabs(plane.signed_distance(scan.point(i).cast<double>()));
-  return sum / static_cast<double>(points.size());
+  size_t done = 0;
+};
+
+double mean_abs_distance(const Scan& scan, const std::vector<uint32_t>& points,
+                         const Plane& plane, CrossSum& c) {
+  if (points.empty()) return 0.0;
+  for (; c.done < points.size(); ++c.done)
+    c.sum += std::fabs(plane.signed_distance(scan.point(points[c.done]).cast<double>()));
+  return c.sum / static_cast<double>(points.size());
 }
 
 void sorted_insert(std::vector<int>& list, int v) {
@@ -54,8 +64,20 @@ void merge_segments(const Scan& scan, const Mesh& mesh, std::vector<int32_t>& la
   if (count < 2) return;
   std::vector<std::vector<int>> adj = segment_adjacency(mesh, label, count);
   std::vector<std::vector<uint32_t>> points(count + 1);
+  {
+    std::vector<uint32_t> size(count + 1, 0);
+    for (int32_t l : label)
+      if (l > 0 && l <= count) ++size[l];
+    for (int k = 1; k <= count; ++k) points[k].reserve(size[k]);
+  }
   for (size_t i = 0; i < label.size(); ++i)
     if (label[i] > 0 && label[i] <= count) points[label[i]].push_back(static_cast<uint32_t>(i));
+  // cross[{s, t}]: points of s against the plane of t.
+  std::unordered_map<uint64_t, CrossSum> cross;
+  auto cross_mean = [&](int s, int t) {
+    const uint64_t key = (static_cast<uint64_t>(s) << 32) | static_cast<uint32_t>(t);
+    return mean_abs_distance(scan, points[s], planes[t - 1], cross[key]);
+  };
   std::vector<int> into(count + 1);  // segment each one was merged into (itself while alive)
   for (int k = 0; k <= count; ++k) into[k] = k;
   auto absorb = [&](int absorber, int absorbed) {
@@ -83,8 +105,8 @@ void merge_segments(const Scan& scan, const Mesh& mesh, std::vector<int32_t>& la
         // Cross test (§3): the mean distance of s's points to t's plane and of t's points to s's
         // plane. The segment whose points lie farther (on average) from the other's plane is
         // merged into the other: the noisier or smaller part joins the cleaner one.
-        const double s_to_t = mean_abs_distance(scan, points[s], planes[t - 1]);
-        const double t_to_s = mean_abs_distance(scan, points[t], planes[s - 1]);
+        const double s_to_t = cross_mean(s, t);
+        const double t_to_s = cross_mean(t, s);
         if (std::min(s_to_t, t_to_s) > params.merge_max_distance) continue;
         if (s_to_t > t_to_s) {
           absorb(t, s);

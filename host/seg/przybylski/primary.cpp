@@ -54,6 +54,7 @@ std::vector<int32_t> primary_segmentation(const Scan& scan, const Mesh& mesh,
   const float* nrm = normals.n.data();
   std::vector<uint32_t> stack;
   stack.reserve(1024);
+  const NeighbourSteps steps(mesh);
   for (uint32_t seed : seed_order(scan, normals)) {
     if (label[seed] != 0) continue;
     const int32_t id = ++count;
@@ -66,7 +67,7 @@ std::vector<int32_t> primary_segmentation(const Scan& scan, const Mesh& mesh,
     while (!stack.empty()) {
       const size_t cur = stack.back();
       stack.pop_back();
-      for_each_masked(mesh, cur, masks.primary[cur], [&](size_t nb) {
+      for_each_masked(steps, cur, masks.primary[cur], [&](size_t nb) {
         if (label[nb] != 0) return;  // condition 1: not in a segment yet
         // Added to §3: nor may it drift far from the seed's normal (normals blurred across a
         // crease would otherwise lead the growth round the corner step by small step).

@@ -39,7 +39,7 @@ Segmentation segment_przybylski(const Exec& exec, const Scan& scan, const Mesh& 
       przybylski::primary_segmentation(scan, mesh, normals, masks, params, count);
   lap("primary");
   const std::vector<przybylski::SegmentFit> fits =
-      przybylski::fit_segments(scan, label, count, params);
+      przybylski::fit_segments(exec, scan, label, count, params);
   lap("fit");
   std::vector<Plane> planes = przybylski::accept_segments(label, fits, params);
   lap("accept");

@@ -6,29 +6,12 @@
 #include <limits>
 
 #include "host/seg/przybylski/edges.hpp"
+#include "host/seg/przybylski/segment_points.hpp"
 #include "host/seg/przybylski/stages.hpp"
 #include "host/seg/przybylski/tasks.hpp"
 
 namespace dualmap::przybylski {
 namespace {
-
-/// Points of each segment 1..count, as one array sorted by label (CSR: offset[k-1]..offset[k]).
-struct SegmentPoints {
-  std::vector<uint32_t> offset, index;
-};
-
-SegmentPoints group_by_label(const std::vector<int32_t>& label, int count) {
-  SegmentPoints g;
-  g.offset.assign(count + 1, 0);
-  for (int32_t l : label)
-    if (l > 0 && l <= count) ++g.offset[l];
-  for (int k = 0; k < count; ++k) g.offset[k + 1] += g.offset[k];
-  g.index.resize(g.offset[count]);
-  std::vector<uint32_t> fill(g.offset.begin(), g.offset.end() - 1);
-  for (size_t i = 0; i < label.size(); ++i)
-    if (label[i] > 0 && label[i] <= count) g.index[fill[label[i] - 1]++] = static_cast<uint32_t>(i);
-  return g;
-}
 
 /// |n . p_i - d| for plane (nx, ny, nz, d), floats.
 inline float plane_distance(const float* xyz, size_t i, const float* pl) {
@@ -72,8 +55,8 @@ struct GrowScratch {
 /// Buffers of one call on the calling thread, kept across calls.
 struct Workspace {
   std::vector<uint64_t> best;
-  std::vector<int32_t> owner, out;
-  std::vector<char> done;
+  std::vector<int32_t> owner, out, left;
+  std::vector<uint8_t> inner;
   std::vector<uint32_t> queue;
 };
 
@@ -104,11 +87,31 @@ void secondary_segmentation(const Exec& exec, const Scan& scan, const Mesh& mesh
   // edges within the distance limit, to any point near its plane, owned or not (§3). Each
   // claim goes straight into the point's best (distance, segment) key.
   static thread_local Workspace ws;
-  ws.best.assign(n, std::numeric_limits<uint64_t>::max());
+  ws.best.resize(n);
+  ws.inner.resize(n);
   uint64_t* const best = ws.best.data();
+  uint8_t* const inner = ws.inner.data();
   const uint8_t* const near = masks.near.data();
+  const int32_t* const lab = label.data();
+  const NeighbourSteps steps(mesh);
   const float grow = params.grow_distance;
   const float inf = std::numeric_limits<float>::infinity();
+  // Each segment's own points first, one work item per point (no atomics): the point's claim
+  // by its segment, and whether every near neighbour is in that segment too (then the growth
+  // need not look around it: all it would find is already its own).
+  parallel_for(exec, n, [&](size_t i) {
+    const int32_t l = lab[i];
+    uint64_t key = std::numeric_limits<uint64_t>::max();
+    bool interior = false;
+    if (l > 0 && l <= count) {
+      const float dist = plane_distance(xyz, i, &pl[4 * static_cast<size_t>(l - 1)]);
+      if (dist < inf) key = claim_key(dist, static_cast<uint32_t>(l - 1));
+      interior = true;
+      for_each_masked(steps, i, near[i], [&](size_t nb) { interior &= lab[nb] == l; });
+    }
+    best[i] = key;
+    inner[i] = interior;
+  });
   parallel_for_tasks(exec, static_cast<size_t>(count), [&](size_t k) {
     static thread_local GrowScratch s;
     const uint32_t stamp = s.next(n);
@@ -119,19 +122,19 @@ void secondary_segmentation(const Exec& exec, const Scan& scan, const Mesh& mesh
     const float* plane = &pl[4 * k];
     size_t tail = 0;
     for (uint32_t m = members.offset[k]; m < members.offset[k + 1]; ++m) {
-      const uint32_t i = members.index[m];
+      const uint32_t i = members.index[m];  // claimed above
       visited[i] = stamp;
-      const float dist = plane_distance(xyz, i, plane);
-      if (dist < inf) claim(best[i], claim_key(dist, k32));
-      queue[tail++] = i;
+      if (!inner[i]) queue[tail++] = i;
     }
     for (size_t head = 0; head < tail; ++head) {
       const size_t cur = queue[head];
-      for_each_masked(mesh, cur, near[cur], [&](size_t nb) {
+      for_each_masked(steps, cur, near[cur], [&](size_t nb) {
         if (visited[nb] == stamp) return;
+        // Seen now, joined or not: a point too far from plane k is too far whichever
+        // neighbour reaches it, so the test runs once per point and segment.
+        visited[nb] = stamp;
         const float dist = plane_distance(xyz, nb, plane);
         if (!(dist < grow)) return;
-        visited[nb] = stamp;
         claim(best[nb], claim_key(dist, k32));
         queue[tail++] = static_cast<uint32_t>(nb);
       });
@@ -152,21 +155,22 @@ void secondary_segmentation(const Exec& exec, const Scan& scan, const Mesh& mesh
   int32_t* const out = ws.out.data();
   std::vector<Plane> out_planes;
   std::vector<uint32_t> out_parent;
-  ws.done.assign(n, 0);
-  char* const done = ws.done.data();
+  // left[i]: owner of point i while it is in no piece yet, then 0 (one load per test).
+  ws.left.assign(owner, owner + n);
+  int32_t* const left = ws.left.data();
   if (ws.queue.size() != n) ws.queue.resize(n);
   uint32_t* const queue = ws.queue.data();  // a point enters at most once per growth
   for (size_t seed = 0; seed < n; ++seed) {
-    if (owner[seed] == 0 || done[seed]) continue;
-    const int32_t parent = owner[seed];
+    if (left[seed] == 0) continue;
+    const int32_t parent = left[seed];
     size_t tail = 0;
     queue[tail++] = static_cast<uint32_t>(seed);
-    done[seed] = 1;
+    left[seed] = 0;
     for (size_t head = 0; head < tail; ++head) {
       const size_t cur = queue[head];
-      for_each_masked(mesh, cur, near[cur], [&](size_t nb) {
-        if (done[nb] || owner[nb] != parent) return;
-        done[nb] = 1;
+      for_each_masked(steps, cur, near[cur], [&](size_t nb) {
+        if (left[nb] != parent) return;
+        left[nb] = 0;
         queue[tail++] = static_cast<uint32_t>(nb);
       });
     }
@@ -180,14 +184,20 @@ void secondary_segmentation(const Exec& exec, const Scan& scan, const Mesh& mesh
   // both grew (the closer one wins point by point): their points join an adjacent kept segment
   // instead, by one more distance-limited growth from all kept segments (breadth-first, seeds
   // in index order), so no hole is left and every segment stays connected.
+  // Only kept points beside such a point can take any (out[] only fills, so a kept point with
+  // none beside it now never gets one): the growth from them alone is the same growth.
   size_t tail = 0;
-  for (size_t i = 0; i < n; ++i)
-    if (out[i] > 0) queue[tail++] = static_cast<uint32_t>(i);
+  for (size_t i = 0; i < n; ++i) {
+    if (out[i] <= 0) continue;
+    bool feeds = false;
+    for_each_masked(steps, i, near[i], [&](size_t nb) { feeds |= out[nb] == 0 && owner[nb] != 0; });
+    if (feeds) queue[tail++] = static_cast<uint32_t>(i);
+  }
   for (size_t head = 0; head < tail; ++head) {
     const size_t cur = queue[head];
     const int32_t id = out[cur];
     const float* plane = &pl[4 * out_parent[id - 1]];
-    for_each_masked(mesh, cur, near[cur], [&](size_t nb) {
+    for_each_masked(steps, cur, near[cur], [&](size_t nb) {
       if (out[nb] != 0 || owner[nb] == 0) return;
       if (!(plane_distance(xyz, nb, plane) < grow)) return;
       out[nb] = id;

@@ -43,6 +43,12 @@ struct SegmentFit {
 std::vector<SegmentFit> fit_segments(const Scan& scan, std::vector<int32_t>& label, int count,
                                      const PrzybylskiParams& params);
 
+/// The same with one task per segment on exec's back-end; the result does not depend on the
+/// back-end or thread count.
+std::vector<SegmentFit> fit_segments(const Exec& exec, const Scan& scan,
+                                     std::vector<int32_t>& label, int count,
+                                     const PrzybylskiParams& params);
+
 /// Eq. (1): D = sum |d_i - mean(d)| / n over the points of `label == k`, d_i signed.
 double mean_absolute_deviation(const Scan& scan, const std::vector<int32_t>& label, int k,
                                const Plane& plane);
