@@ -10,10 +10,15 @@ namespace {
 /// The two masks of vertex i (row r, column c): plain arithmetic on the raw arrays.
 void vertex_masks(const float* xyz, const float* nrm, const uint8_t* nbr, int rows, int cols,
                   float ox, float oy, float oz, const PrzybylskiParams& params, size_t i,
-                  uint8_t& near_out, uint8_t& primary_out) {
-  near_out = primary_out = 0;
+                  uint8_t& near_mask, uint8_t& primary_mask) {
+  // Masks built in registers and stored once (a store through uint8_t& may alias anything,
+  // so storing bit by bit made the compiler reload every input after each bit).
+  unsigned near_out = 0, primary_out = 0;
+  near_mask = primary_mask = 0;
   const uint8_t bits = nbr[i];
   if (bits == 0) return;
+  const float min_normal_dot = params.min_normal_dot;
+  const float max_step_normal_dot = params.max_step_normal_dot;
   const float px = xyz[3 * i], py = xyz[3 * i + 1], pz = xyz[3 * i + 2];
   if (!(std::isfinite(px) && std::isfinite(py) && std::isfinite(pz))) return;
   const float nx = nrm[3 * i], ny = nrm[3 * i + 1], nz = nrm[3 * i + 2];
@@ -35,13 +40,15 @@ void vertex_masks(const float* xyz, const float* nrm, const uint8_t* nbr, int ro
     const bool near = dist < max_step;  // condition 2 (NaN: an invalid neighbour fails)
     const float dot_n = nx * nrm[3 * j] + ny * nrm[3 * j + 1] + nz * nrm[3 * j + 2];
     const bool normals = has_normal & std::isfinite(nrm[3 * j]) &
-                         (std::fabs(dot_n) > params.min_normal_dot);  // condition 3
+                         (std::fabs(dot_n) > min_normal_dot);  // condition 3
     // Condition 4: the step stays near the tangent plane (a duplicate point has no step).
     const bool tangent = !(dist > 0.0f) |
-                         (std::fabs((nx * dx + ny * dy + nz * dz) / dist) < params.max_step_normal_dot);
-    near_out |= static_cast<uint8_t>(near << k);
-    primary_out |= static_cast<uint8_t>((near & normals & tangent) << k);
+                         (std::fabs((nx * dx + ny * dy + nz * dz) / dist) < max_step_normal_dot);
+    near_out |= static_cast<unsigned>(near) << k;
+    primary_out |= static_cast<unsigned>(near & normals & tangent) << k;
   }
+  near_mask = static_cast<uint8_t>(near_out);
+  primary_mask = static_cast<uint8_t>(primary_out);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // Stage 5 of Przybylski & Putz §3: merging of similar neighbouring segments.
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 #include <unordered_map>
 
 #include "host/seg/przybylski/neighbours.hpp"
@@ -18,12 +19,23 @@ struct CrossSum {
   size_t done = 0;
 };
 
-double mean_abs_distance(const Scan& scan, const std::vector<uint32_t>& points,
-                         const Plane& plane, CrossSum& c) {
-  if (points.empty()) return 0.0;
-  for (; c.done < points.size(); ++c.done)
-    c.sum += std::fabs(plane.signed_distance(scan.point(points[c.done]).cast<double>()));
-  return c.sum / static_cast<double>(points.size());
+/// The mean |distance| so far (sum over the points done, divided by all the points; 0 for
+/// none). The terms are >= 0, so it never exceeds the full mean.
+double mean_so_far(const CrossSum& c, size_t points) {
+  return points == 0 ? 0.0 : c.sum / static_cast<double>(points);
+}
+
+/// Extends c over `points` until all are done or the mean so far exceeds `cap`; returns whether
+/// it does (then the full mean does too, whatever the points not yet added).
+bool extend_past(const Scan& scan, const std::vector<uint32_t>& points, const Plane& plane,
+                 CrossSum& c, double cap) {
+  constexpr size_t kChunk = 64;  // the cap is checked between chunks of additions
+  while (c.done < points.size() && !(mean_so_far(c, points.size()) > cap)) {
+    const size_t end = std::min(points.size(), c.done + kChunk);
+    for (; c.done < end; ++c.done)
+      c.sum += std::fabs(plane.signed_distance(scan.point(points[c.done]).cast<double>()));
+  }
+  return mean_so_far(c, points.size()) > cap;
 }
 
 void sorted_insert(std::vector<int>& list, int v) {
@@ -40,29 +52,55 @@ void sorted_erase(std::vector<int>& list, int v) {
 
 std::vector<std::vector<int>> segment_adjacency(const Mesh& mesh,
                                                 const std::vector<int32_t>& label, int count) {
+  return segment_adjacency(Exec{Backend::Serial, 1}, mesh, label, count);
+}
+
+std::vector<std::vector<int>> segment_adjacency(const Exec& exec, const Mesh& mesh,
+                                                const std::vector<int32_t>& label, int count) {
+  // Rows in parallel: each chunk collects its (a, b) pairs as keys a << 32 | b, then all keys
+  // are sorted and made unique, so the lists do not depend on the split.
+  std::vector<uint64_t> keys;
+  std::mutex keys_mutex;
+  const long cols = mesh.cols;
+  parallel_for_chunks(exec, static_cast<size_t>(std::max(mesh.rows, 0)), [&](size_t r0, size_t r1) {
+    std::vector<uint64_t> local;
+    for (int r = static_cast<int>(r0); r < static_cast<int>(r1); ++r)
+      for (int c = 0; c < mesh.cols; ++c) {
+        const size_t i = static_cast<size_t>(r) * static_cast<size_t>(cols) + static_cast<size_t>(c);
+        const int a = label[i];
+        if (a <= 0 || a > count || mesh.nbr[i] == 0) continue;
+        for (unsigned bits = mesh.nbr[i] & 0x3fu; bits != 0; bits &= bits - 1) {
+          const int k = __builtin_ctz(bits);
+          const int rr = r + kNeighbourOffsets[k][0], cc = c + kNeighbourOffsets[k][1];
+          if (rr < 0 || cc < 0 || rr >= mesh.rows || cc >= mesh.cols) continue;
+          const int b = label[static_cast<size_t>(rr) * static_cast<size_t>(cols) + cc];
+          if (b <= 0 || b > count || b == a) continue;
+          const uint64_t key = (static_cast<uint64_t>(a) << 32) | static_cast<uint32_t>(b);
+          // Most boundary vertices repeat the last pair: skip it before the sort.
+          if (local.empty() || local.back() != key) local.push_back(key);
+        }
+      }
+    const std::lock_guard<std::mutex> lock(keys_mutex);
+    keys.insert(keys.end(), local.begin(), local.end());
+  });
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
   std::vector<std::vector<int>> adj(count + 1);
-  for (size_t i = 0; i < label.size(); ++i) {
-    const int a = label[i];
-    if (a <= 0 || a > count) continue;
-    for_each_neighbour(mesh, i, [&](size_t j) {
-      const int b = label[j];
-      // Most boundary vertices repeat the last pair: skip it before the sort.
-      if (b > 0 && b <= count && b != a && (adj[a].empty() || adj[a].back() != b))
-        adj[a].push_back(b);
-    });
-  }
-  for (auto& list : adj) {
-    std::sort(list.begin(), list.end());
-    list.erase(std::unique(list.begin(), list.end()), list.end());
-  }
+  for (uint64_t key : keys) adj[key >> 32].push_back(static_cast<int>(key & 0xffffffffu));
   return adj;
 }
 
 void merge_segments(const Scan& scan, const Mesh& mesh, std::vector<int32_t>& label,
                     std::vector<Plane>& planes, const PrzybylskiParams& params) {
+  merge_segments(Exec{Backend::Serial, 1}, scan, mesh, label, planes, params);
+}
+
+void merge_segments(const Exec& exec, const Scan& scan, const Mesh& mesh,
+                    std::vector<int32_t>& label, std::vector<Plane>& planes,
+                    const PrzybylskiParams& params) {
   const int count = static_cast<int>(planes.size());
   if (count < 2) return;
-  std::vector<std::vector<int>> adj = segment_adjacency(mesh, label, count);
+  std::vector<std::vector<int>> adj = segment_adjacency(exec, mesh, label, count);
   std::vector<std::vector<uint32_t>> points(count + 1);
   {
     std::vector<uint32_t> size(count + 1, 0);
@@ -74,10 +112,10 @@ void merge_segments(const Scan& scan, const Mesh& mesh, std::vector<int32_t>& la
     if (label[i] > 0 && label[i] <= count) points[label[i]].push_back(static_cast<uint32_t>(i));
   // cross[{s, t}]: points of s against the plane of t.
   std::unordered_map<uint64_t, CrossSum> cross;
-  auto cross_mean = [&](int s, int t) {
-    const uint64_t key = (static_cast<uint64_t>(s) << 32) | static_cast<uint32_t>(t);
-    return mean_abs_distance(scan, points[s], planes[t - 1], cross[key]);
+  auto cross_sum = [&](int s, int t) -> CrossSum& {
+    return cross[(static_cast<uint64_t>(s) << 32) | static_cast<uint32_t>(t)];
   };
+  const double cap = params.merge_max_distance;
   std::vector<int> into(count + 1);  // segment each one was merged into (itself while alive)
   for (int k = 0; k <= count; ++k) into[k] = k;
   auto absorb = [&](int absorber, int absorbed) {
@@ -105,10 +143,18 @@ void merge_segments(const Scan& scan, const Mesh& mesh, std::vector<int32_t>& la
         // Cross test (§3): the mean distance of s's points to t's plane and of t's points to s's
         // plane. The segment whose points lie farther (on average) from the other's plane is
         // merged into the other: the noisier or smaller part joins the cleaner one.
-        const double s_to_t = cross_mean(s, t);
-        const double t_to_s = cross_mean(t, s);
-        if (std::min(s_to_t, t_to_s) > params.merge_max_distance) continue;
-        if (s_to_t > t_to_s) {
+        // Pairs whose smaller mean exceeds merge_max_distance stay apart. A mean is only
+        // summed until it exceeds that cap: a mean past the cap is greater than any mean
+        // within it, which is all the comparisons below need to know.
+        CrossSum& st = cross_sum(s, t);
+        CrossSum& ts = cross_sum(t, s);
+        const bool st_over = extend_past(scan, points[s], planes[t - 1], st, cap);
+        const bool ts_over = extend_past(scan, points[t], planes[s - 1], ts, cap);
+        if (st_over && ts_over) continue;
+        // Otherwise the one not over the cap is complete, and so are both when neither is.
+        const bool s_farther = st_over || (!ts_over && mean_so_far(st, points[s].size()) >
+                                                           mean_so_far(ts, points[t].size()));
+        if (s_farther) {
           absorb(t, s);
         } else {
           absorb(s, t);

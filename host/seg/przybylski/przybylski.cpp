@@ -45,7 +45,7 @@ Segmentation segment_przybylski(const Exec& exec, const Scan& scan, const Mesh& 
   lap("accept");
   przybylski::secondary_segmentation(exec, scan, mesh, masks, label, planes, params);
   lap("secondary");
-  przybylski::merge_segments(scan, mesh, label, planes, params);
+  przybylski::merge_segments(exec, scan, mesh, label, planes, params);
   lap("merge");
   seg.label = std::move(label);
   seg.planes = std::move(planes);

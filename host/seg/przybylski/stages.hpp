@@ -83,6 +83,9 @@ void secondary_segmentation(const Exec& exec, const Scan& scan, const Mesh& mesh
 /// segments being neighbours when a mesh edge joins their points.
 std::vector<std::vector<int>> segment_adjacency(const Mesh& mesh,
                                                 const std::vector<int32_t>& label, int count);
+/// The same, the rows scanned in parallel on exec's back-end (the same lists on every one).
+std::vector<std::vector<int>> segment_adjacency(const Exec& exec, const Mesh& mesh,
+                                                const std::vector<int32_t>& label, int count);
 
 /// Stage 5 (§3 merging). For each segment and each neighbour on its adjacency list: when
 /// n_a . n_b > merge_normal_dot, the cross test computes the mean |distance| of a's points to
@@ -93,6 +96,10 @@ std::vector<std::vector<int>> segment_adjacency(const Mesh& mesh,
 /// merges; then relabels densely. Rewrites label and planes.
 void merge_segments(const Scan& scan, const Mesh& mesh, std::vector<int32_t>& label,
                     std::vector<Plane>& planes, const PrzybylskiParams& params);
+/// The same, the adjacency built on exec's back-end; the result does not depend on it.
+void merge_segments(const Exec& exec, const Scan& scan, const Mesh& mesh,
+                    std::vector<int32_t>& label, std::vector<Plane>& planes,
+                    const PrzybylskiParams& params);
 
 /// Relabels segments densely 1..K in order of first appearance of their old id (ascending old
 /// id), dropping ids with no point; planes follow. Returns K.
