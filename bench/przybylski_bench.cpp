@@ -123,6 +123,12 @@ constexpr int kSerial = static_cast<int>(Backend::Serial), kTbb = static_cast<in
 BENCHMARK(BM_Stages1to7)
     ->ArgsProduct({{kSerial, kTbb, kOmp}, {1, 2}})
     ->Unit(benchmark::kMillisecond);
+// The TBB runs again with the CPU time of every thread of the process (the work the two threads
+// share), beside the calling thread's CPU time above.
+BENCHMARK(BM_Stages1to7)
+    ->ArgsProduct({{kTbb}, {1, 2}})
+    ->MeasureProcessCPUTime()
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ScanToPlanarMesh)
     ->ArgsProduct({{kSerial, kTbb}, {1, 2}})
     ->Unit(benchmark::kMillisecond);

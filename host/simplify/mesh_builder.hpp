@@ -83,7 +83,8 @@ class MeshBuilder {
 /// The seam triangles of `seg` over `mesh` (positions `xyz`) that are at least
 /// params.seam_min_height high, as grid-vertex triples (none when !params.close_seams).
 std::vector<size_t> seam_triangles(const Mesh& mesh, const Segmentation& seg,
-                                   const std::vector<float>& xyz, const SimplifyParams& params);
+                                   const std::vector<float>& xyz, const SimplifyParams& params,
+                                   const Exec& exec);
 
 /// Adds seam triangles (grid-vertex triples from seam_triangles()) to `out`.
 void add_seams(MeshBuilder& out, const std::vector<size_t>& seams);
@@ -91,6 +92,6 @@ void add_seams(MeshBuilder& out, const std::vector<size_t>& seams);
 /// Adds the seam triangles of `seg` over `mesh` (positions `xyz`, as the builder's)
 /// (PlanarMesh::seam_tri).
 void add_seams(MeshBuilder& out, const Mesh& mesh, const Segmentation& seg,
-               const std::vector<float>& xyz, const SimplifyParams& params);
+               const std::vector<float>& xyz, const SimplifyParams& params, const Exec& exec);
 
 }  // namespace dualmap::simplify_detail

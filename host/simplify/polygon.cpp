@@ -262,7 +262,7 @@ PlanarMesh polygons(const Mesh& mesh, const Segmentation& seg, const std::vector
   // The seams are built on grid vertices: their vertices stay in the simplified boundaries,
   // so each seam triangle shares its vertices (and its edges along a segment's boundary) with
   // the planar triangles beside it.
-  const std::vector<size_t> seams = seam_triangles(mesh, seg, xyz, params);
+  const std::vector<size_t> seams = seam_triangles(mesh, seg, xyz, params, exec);
   std::vector<char> pinned(xyz.size() / 3, 0);
   for (size_t g : seams) pinned[g] = 1;
   // One task per segment; the triangles are then added in segment order (deterministic).

@@ -40,7 +40,7 @@ size_t planar_triangle_count(const Mesh& mesh, const std::vector<int32_t>& label
 namespace simplify_detail {
 
 PlanarMesh plain(const Mesh& mesh, const Segmentation& seg, const std::vector<float>& xyz,
-                 const SimplifyParams& params) {
+                 const SimplifyParams& params, const Exec& exec) {
   MeshBuilder out(xyz, seg);
   const size_t cols = static_cast<size_t>(mesh.cols);
   for (int r = 0; r + 1 < mesh.rows; ++r)
@@ -52,19 +52,22 @@ PlanarMesh plain(const Mesh& mesh, const Segmentation& seg, const std::vector<fl
       if (triangle_in_segment(mesh, seg.label, a, kTriLower, k))
         out.add_grid_triangle(a, a + cols + 1, a + cols, k);
     }
-  add_seams(out, mesh, seg, xyz, params);
+  add_seams(out, mesh, seg, xyz, params, exec);
   return out.take();
 }
 
 std::vector<size_t> seam_triangles(const Mesh& mesh, const Segmentation& seg,
-                                   const std::vector<float>& xyz, const SimplifyParams& params) {
+                                   const std::vector<float>& xyz, const SimplifyParams& params,
+                                   const Exec& exec) {
   std::vector<size_t> seams;
-  if (!params.close_seams) return seams;
+  if (!params.close_seams || mesh.rows < 2 || mesh.cols < 2) return seams;
   const size_t cols = static_cast<size_t>(mesh.cols);
   auto at = [&](size_t g) { return Eigen::Vector3d(xyz[3 * g], xyz[3 * g + 1], xyz[3 * g + 2]); };
-  for (int r = 0; r + 1 < mesh.rows; ++r)
-    for (int c = 0; c + 1 < mesh.cols; ++c) {
-      const size_t a = static_cast<size_t>(r) * cols + c;
+  // Rows in parallel, each into its own list; the lists are joined in row order.
+  std::vector<std::vector<size_t>> by_row(static_cast<size_t>(mesh.rows - 1));
+  parallel_for(exec, by_row.size(), [&](size_t r) {
+    for (size_t c = 0; c + 1 < cols; ++c) {
+      const size_t a = r * cols + c;
       for (uint8_t t : {kTriUpper, kTriLower}) {
         if (!(mesh.tri[a] & t)) continue;
         const size_t b = t == kTriUpper ? a + 1 : a + cols, d = a + cols + 1;
@@ -74,9 +77,11 @@ std::vector<size_t> seam_triangles(const Mesh& mesh, const Segmentation& seg,
         const double area2 = (pb - pa).cross(pd - pa).norm();
         const double longest = std::max({(pb - pa).norm(), (pd - pa).norm(), (pd - pb).norm()});
         if (!(longest > 0) || !(area2 / longest >= params.seam_min_height)) continue;
-        seams.insert(seams.end(), {a, b, d});
+        by_row[r].insert(by_row[r].end(), {a, b, d});
       }
     }
+  });
+  for (const std::vector<size_t>& row : by_row) seams.insert(seams.end(), row.begin(), row.end());
   return seams;
 }
 
@@ -86,8 +91,8 @@ void add_seams(MeshBuilder& out, const std::vector<size_t>& seams) {
 }
 
 void add_seams(MeshBuilder& out, const Mesh& mesh, const Segmentation& seg,
-               const std::vector<float>& xyz, const SimplifyParams& params) {
-  add_seams(out, seam_triangles(mesh, seg, xyz, params));
+               const std::vector<float>& xyz, const SimplifyParams& params, const Exec& exec) {
+  add_seams(out, seam_triangles(mesh, seg, xyz, params, exec));
 }
 
 }  // namespace simplify_detail
@@ -103,8 +108,8 @@ PlanarMesh simplify_planes(const Mesh& mesh, const Segmentation& seg,
       throw Error("simplify", "label " + std::to_string(l) + " has no plane");
   if (!(params.sigma_p >= 0.0f)) throw Error("simplify", "sigma_p must be >= 0");
   switch (mode) {
-    case SimplifyMode::None: return simplify_detail::plain(mesh, seg, xyz, params);
-    case SimplifyMode::Squares: return simplify_detail::squares(mesh, seg, xyz, params);
+    case SimplifyMode::None: return simplify_detail::plain(mesh, seg, xyz, params, exec);
+    case SimplifyMode::Squares: return simplify_detail::squares(mesh, seg, xyz, params, exec);
     case SimplifyMode::Polygon: return simplify_detail::polygons(mesh, seg, xyz, params, exec);
   }
   return {};

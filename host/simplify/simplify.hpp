@@ -55,8 +55,8 @@ struct SimplifyParams {
 /// The planar mesh of `seg` over `mesh` in the given mode. `xyz` holds the vertex positions, 3
 /// per scan vertex (normally refine_segments()' output, so that every segment vertex lies on
 /// its plane). Throws Error("simplify", ...) when the sizes disagree or a label has no plane.
-/// The polygon mode simplifies the segments in parallel on exec's CPU back-end; the result does
-/// not depend on the back-end or thread count.
+/// The seams (and the polygon mode's segments) are found in parallel on exec's CPU back-end;
+/// the result does not depend on the back-end or thread count.
 PlanarMesh simplify_planes(const Mesh& mesh, const Segmentation& seg,
                            const std::vector<float>& xyz, SimplifyMode mode,
                            const SimplifyParams& params = {},
@@ -93,11 +93,11 @@ inline bool triangle_in_segment(const Mesh& mesh, const std::vector<int32_t>& la
   return label[a] == k && label[other] == k && label[a + cols + 1] == k;
 }
 PlanarMesh squares(const Mesh& mesh, const Segmentation& seg, const std::vector<float>& xyz,
-                   const SimplifyParams& params);
+                   const SimplifyParams& params, const Exec& exec);
 PlanarMesh polygons(const Mesh& mesh, const Segmentation& seg, const std::vector<float>& xyz,
                     const SimplifyParams& params, const Exec& exec);
 PlanarMesh plain(const Mesh& mesh, const Segmentation& seg, const std::vector<float>& xyz,
-                 const SimplifyParams& params);
+                 const SimplifyParams& params, const Exec& exec);
 }  // namespace simplify_detail
 
 }  // namespace dualmap

@@ -16,7 +16,7 @@ struct Square {
 }  // namespace
 
 PlanarMesh squares(const Mesh& mesh, const Segmentation& seg, const std::vector<float>& xyz,
-                   const SimplifyParams& params) {
+                   const SimplifyParams& params, const Exec& exec) {
   const int rows = mesh.rows, cols = mesh.cols;
   MeshBuilder out(xyz, seg);
   if (rows < 2 || cols < 2) return out.take();
@@ -28,17 +28,21 @@ PlanarMesh squares(const Mesh& mesh, const Segmentation& seg, const std::vector<
   static thread_local std::vector<char> taken, in_fan, corner;
   const size_t cells = static_cast<size_t>(crows) * ccols;
   // A cell belongs to segment k when both its triangles do.
-  cell_seg.assign(cells, 0);
-  size_t grid_triangles = 0;
-  for (int r = 0; r < crows; ++r)
+  cell_seg.resize(cells);
+  std::vector<uint32_t> row_triangles(static_cast<size_t>(crows), 0);
+  parallel_for(exec, static_cast<size_t>(crows), [&](size_t rr) {  // one row per work item
+    const int r = static_cast<int>(rr);
     for (int c = 0; c < ccols; ++c) {
       const size_t a = vid(r, c);
       const int32_t k = seg.label[a];
       const bool upper = triangle_in_segment(mesh, seg.label, a, kTriUpper, k);
       const bool lower = triangle_in_segment(mesh, seg.label, a, kTriLower, k);
-      grid_triangles += upper + lower;
-      if (upper && lower) cell_seg[cid(r, c)] = k;
+      row_triangles[rr] += upper + lower;
+      cell_seg[cid(r, c)] = upper && lower ? k : 0;
     }
+  });
+  size_t grid_triangles = 0;
+  for (uint32_t t : row_triangles) grid_triangles += t;
   // Greedy maximal squares, row-major: from each free cell the largest free square of one
   // segment with that cell as its top-left corner.
   taken.assign(cells, 0);
@@ -118,7 +122,7 @@ PlanarMesh squares(const Mesh& mesh, const Segmentation& seg, const std::vector<
       if (triangle_in_segment(mesh, seg.label, a, kTriLower, k))
         out.add_grid_triangle(a, a + cols + 1, a + cols, k);
     }
-  add_seams(out, mesh, seg, xyz, params);
+  add_seams(out, mesh, seg, xyz, params, exec);
   return out.take();
 }
 
