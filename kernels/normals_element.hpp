@@ -112,6 +112,37 @@ inline void normal_triangle(const float* xyz, const uint8_t* tri, uint r, uint c
 /// max(a, b) by one comparison (GLSL: the same ternary; operands are never NaN here).
 inline float max_of(float a, float b) { return a > b ? a : b; }
 
+/// The fixpoint of pca_window_reach: the cells of the w x w window reachable from its centre
+/// along the edges e[k][lr] (bit lc: cell (lr, lc) has edge k), one word per window row, each
+/// edge direction a shift. Shared with the CPU row loop (kernels/normals_pca_rows.hpp).
+inline void pca_reach_from_edges(const uint e[6][DUALMAP_PCA_MAX_WINDOW], int w,
+                                 uint reach[DUALMAP_PCA_MAX_WINDOW]) {
+  const int half = w / 2;
+  const uint full = (1u << uint(w)) - 1u;
+  for (int lr = 0; lr < w; ++lr) reach[lr] = 0u;
+  reach[half] = 1u << uint(half);
+  for (int sweep = 0; sweep < w * w; ++sweep) {
+    bool changed = false;
+    for (int lr = 0; lr < w; ++lr) {
+      uint x = reach[lr];
+      x |= (reach[lr] & e[0][lr]) << 1u;  // (0, +1)
+      x |= (reach[lr] & e[3][lr]) >> 1u;  // (0, -1)
+      if (lr > 0) {
+        x |= reach[lr - 1] & e[2][lr - 1];          // (+1, 0) from the row above
+        x |= (reach[lr - 1] & e[1][lr - 1]) << 1u;  // (+1, +1)
+      }
+      if (lr + 1 < w) {
+        x |= reach[lr + 1] & e[5][lr + 1];          // (-1, 0) from the row below
+        x |= (reach[lr + 1] & e[4][lr + 1]) >> 1u;  // (-1, -1)
+      }
+      x &= full;
+      if (x != reach[lr]) changed = true;
+      reach[lr] = x;
+    }
+    if (!changed) break;
+  }
+}
+
 /// The cells of the window x window window centred on (r, c) that are reachable from the
 /// centre through valid mesh edges (Mesh::nbr, bit order of kNeighbourOffsets) without leaving
 /// the window: bit lc of reach[lr] for window-local row lr and column lc. The same set a
@@ -121,7 +152,6 @@ inline float max_of(float a, float b) { return a > b ? a : b; }
 inline void pca_window_reach(const uint8_t* nbr, uint r, uint c, NormalParamsGpu prm,
                              uint reach[DUALMAP_PCA_MAX_WINDOW]) {
   const int w = int(prm.window), half = int(prm.window / 2u);
-  const uint full = (1u << uint(w)) - 1u;
   uint e[6][DUALMAP_PCA_MAX_WINDOW];  // e[k][lr]: bit lc set when cell (lr, lc) has edge k
   for (int lr = 0; lr < w; ++lr) {
     uint e0 = 0u, e1 = 0u, e2 = 0u, e3 = 0u, e4 = 0u, e5 = 0u;
@@ -147,27 +177,52 @@ inline void pca_window_reach(const uint8_t* nbr, uint r, uint c, NormalParamsGpu
     e[5][lr] = e5;
     reach[lr] = 0u;
   }
-  reach[half] = 1u << uint(half);
-  for (int sweep = 0; sweep < w * w; ++sweep) {
-    bool changed = false;
-    for (int lr = 0; lr < w; ++lr) {
-      uint x = reach[lr];
-      x |= (reach[lr] & e[0][lr]) << 1u;  // (0, +1)
-      x |= (reach[lr] & e[3][lr]) >> 1u;  // (0, -1)
-      if (lr > 0) {
-        x |= reach[lr - 1] & e[2][lr - 1];          // (+1, 0) from the row above
-        x |= (reach[lr - 1] & e[1][lr - 1]) << 1u;  // (+1, +1)
-      }
-      if (lr + 1 < w) {
-        x |= reach[lr + 1] & e[5][lr + 1];          // (-1, 0) from the row below
-        x |= (reach[lr + 1] & e[4][lr + 1]) >> 1u;  // (-1, -1)
-      }
-      x &= full;
-      if (x != reach[lr]) changed = true;
-      reach[lr] = x;
-    }
-    if (!changed) break;
-  }
+  pca_reach_from_edges(e, w, reach);
+}
+
+/// PCA eigen-solve from the sums over `count` window points of d = point - centre (s = sum d,
+/// m = sum d d^T, in the window's row-major order): covariance C = m - mean s^T, scaled to
+/// max |entry| = 1 so the closed form neither under- nor overflows, its eigenvalues ev
+/// (ascending) and unit eigenvector n of the smallest. False (no normal) for a zero or
+/// non-finite covariance, a collinear set (rank <= 1) or no unique direction.
+inline bool pca_eigen(vec3 s, Sym3 m, uint count, vec3& n, vec3& ev) {
+  const vec3 mean = s * (1.0f / float(count));
+  m.a00 = m.a00 - mean.x * s.x;
+  m.a01 = m.a01 - mean.x * s.y;
+  m.a02 = m.a02 - mean.x * s.z;
+  m.a11 = m.a11 - mean.y * s.y;
+  m.a12 = m.a12 - mean.y * s.z;
+  m.a22 = m.a22 - mean.z * s.z;
+  const float big = max_of(max_of(max_of(std::fabs(m.a00), std::fabs(m.a11)),
+                                  max_of(std::fabs(m.a22), std::fabs(m.a01))),
+                           max_of(std::fabs(m.a02), std::fabs(m.a12)));
+  if (!(big > 0.0f) || !(big < 3.0e38f)) return false;
+  const float sc = 1.0f / big;
+  m = Sym3{m.a00 * sc, m.a01 * sc, m.a02 * sc, m.a11 * sc, m.a12 * sc, m.a22 * sc};
+  ev = sym3_eigenvalues(m);
+  if (!(ev.y > 1.0e-5f * ev.z)) return false;  // collinear (rank <= 1): no plane
+  n = sym3_eigenvector(m, ev.x);
+  return dot(n, n) > 0.0f;
+}
+
+/// The PCA normal at vertex p from pca_eigen's n and ev: n oriented toward the sensor and
+/// planarity l0 / (l0 + l1 + l2).
+inline void pca_finish(vec3 n, vec3 ev, vec3 p, NormalParamsGpu prm, vec3& n_out,
+                       float& planarity_out) {
+  n_out = orient_toward(n, p, vec3{prm.origin_x, prm.origin_y, prm.origin_z});
+  const float l0 = max_of(ev.x, 0.0f);
+  planarity_out = l0 / (l0 + ev.y + ev.z);
+}
+
+/// The end of the PCA method at vertex p from the window sums (pca_eigen, pca_finish), or NaN.
+/// Shared by normal_pca and the CPU row loop (kernels/normals_pca_rows.hpp), so both give the
+/// same bits.
+inline void pca_normal_from_sums(vec3 s, Sym3 m, uint count, vec3 p, NormalParamsGpu prm,
+                                 vec3& n_out, float& planarity_out) {
+  n_out = {nan_value(), nan_value(), nan_value()};
+  planarity_out = nan_value();
+  vec3 n, ev;
+  if (pca_eigen(s, m, count, n, ev)) pca_finish(n, ev, p, prm, n_out, planarity_out);
 }
 
 /// PCA method at vertex (r, c): the window x window cells centred on it, restricted to the
@@ -206,27 +261,7 @@ inline void normal_pca(const float* xyz, const uint8_t* nbr, uint r, uint c, Nor
       m.a22 = m.a22 + d.z * d.z;
     }
   }
-  const vec3 mean = s * (1.0f / float(count));
-  m.a00 = m.a00 - mean.x * s.x;
-  m.a01 = m.a01 - mean.x * s.y;
-  m.a02 = m.a02 - mean.x * s.z;
-  m.a11 = m.a11 - mean.y * s.y;
-  m.a12 = m.a12 - mean.y * s.z;
-  m.a22 = m.a22 - mean.z * s.z;
-  // Scale to max |entry| = 1 so the closed form neither under- nor overflows.
-  const float big = max_of(max_of(max_of(std::fabs(m.a00), std::fabs(m.a11)),
-                                  max_of(std::fabs(m.a22), std::fabs(m.a01))),
-                           max_of(std::fabs(m.a02), std::fabs(m.a12)));
-  if (!(big > 0.0f) || !(big < 3.0e38f)) return;
-  const float sc = 1.0f / big;
-  m = Sym3{m.a00 * sc, m.a01 * sc, m.a02 * sc, m.a11 * sc, m.a12 * sc, m.a22 * sc};
-  const vec3 ev = sym3_eigenvalues(m);
-  if (!(ev.y > 1.0e-5f * ev.z)) return;  // collinear (rank <= 1): no plane
-  const vec3 n = sym3_eigenvector(m, ev.x);
-  if (!(dot(n, n) > 0.0f)) return;
-  n_out = orient_toward(n, p, vec3{prm.origin_x, prm.origin_y, prm.origin_z});
-  const float l0 = max_of(ev.x, 0.0f);
-  planarity_out = l0 / (l0 + ev.y + ev.z);
+  pca_normal_from_sums(s, m, count, p, prm, n_out, planarity_out);
 }
 
 /// Normal and planarity of vertex i = r * cols + c by prm.method; invalid vertex: NaN.
