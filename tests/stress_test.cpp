@@ -28,6 +28,15 @@ TEST(Stress, TwentyRandomScansKeepEveryInvariantOnEveryBackend) {
   EXPECT_GT(scored, 10u);
 }
 
+/// Failures the 1000-scan run found, replayed on every back-end: seed 425 (Przybylski kept
+/// mixed-pixel outliers up to 2.5 mean distances: RMS 17.5 mm > sigma_p 15 mm).
+TEST(Stress, CasesTheLongRunFoundStayFixed) {
+  for (const uint64_t seed : {425u}) {
+    const CaseResult r = run_case(case_for_seed(seed), stress_backends({}), 2, kCorrectFloor);
+    EXPECT_TRUE(r.failures.empty()) << "seed " << seed << ": " << r.failures.front();
+  }
+}
+
 TEST(Stress, CasesAreReproducibleFromTheirSeed) {
   const StressCase a = case_for_seed(77), b = case_for_seed(77), c = case_for_seed(78);
   EXPECT_EQ(a.describe(), b.describe());

@@ -69,9 +69,14 @@ SegmentFit fit_one(const Scan& scan, const uint32_t* pts, size_t n, const Eigen:
     for (size_t j = 0; j < n; ++j)
       sum_abs += std::fabs(pf.plane.signed_distance(point_d(scan, pts[j])));
     fit.mean_distance = sum_abs / static_cast<double>(first.count);
-    const double limit =
-        std::max<double>(params.outlier_min, params.outlier_factor * fit.mean_distance);
     // Points farther than the limit leave the segment ("lie on a different surface", §3).
+    // The limit is capped at sigma_p (grow_distance, the secondary growth's bound): a point
+    // farther than sigma_p from the plane is not on it by the user's own tolerance, and without
+    // the cap heavy-tailed segments (mixed pixels) kept points up to 2.5 mean distances away
+    // and fitted with RMS > sigma_p (`build/stress --seed-base 425 --scans 1`: 17.5 mm > 15 mm).
+    const double limit = std::min<double>(
+        params.grow_distance,
+        std::max<double>(params.outlier_min, params.outlier_factor * fit.mean_distance));
     for (size_t j = 0; j < n; ++j)
       if (std::fabs(pf.plane.signed_distance(point_d(scan, pts[j]))) > limit) label[pts[j]] = 0;
   }

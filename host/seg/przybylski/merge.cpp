@@ -108,8 +108,13 @@ void merge_segments(const Exec& exec, const Scan& scan, const Mesh& mesh,
       if (l > 0 && l <= count) ++size[l];
     for (int k = 1; k <= count; ++k) points[k].reserve(size[k]);
   }
+  // Moments of each segment's points: the least-squares fit of a union is their sum.
+  std::vector<PlaneMoments> moments(count + 1);
   for (size_t i = 0; i < label.size(); ++i)
-    if (label[i] > 0 && label[i] <= count) points[label[i]].push_back(static_cast<uint32_t>(i));
+    if (label[i] > 0 && label[i] <= count) {
+      points[label[i]].push_back(static_cast<uint32_t>(i));
+      moments[label[i]].add(scan.point(i).cast<double>());
+    }
   // cross[{s, t}]: points of s against the plane of t.
   std::unordered_map<uint64_t, CrossSum> cross;
   auto cross_sum = [&](int s, int t) -> CrossSum& {
@@ -123,6 +128,8 @@ void merge_segments(const Exec& exec, const Scan& scan, const Mesh& mesh,
     points[absorber].insert(points[absorber].end(), points[absorbed].begin(),
                             points[absorbed].end());
     std::vector<uint32_t>().swap(points[absorbed]);
+    moments[absorber].merge(moments[absorbed]);
+    moments[absorbed] = PlaneMoments{};
     for (int x : adj[absorbed]) {
       if (x == absorber) continue;
       sorted_insert(adj[absorber], x);
@@ -151,6 +158,14 @@ void merge_segments(const Exec& exec, const Scan& scan, const Mesh& mesh,
         const bool st_over = extend_past(scan, points[s], planes[t - 1], st, cap);
         const bool ts_over = extend_past(scan, points[t], planes[s - 1], ts, cap);
         if (st_over && ts_over) continue;
+        // Beyond §3: a merge whose union would fit its least-squares plane with an RMS above
+        // sigma_p (grow_distance, the secondary growth's distance bound) is not made, so every
+        // segment keeps RMS <= sigma_p. The cross test alone allows mean distances up to
+        // merge_max_distance (20 mm) > sigma_p (15 mm), so without this check a merge could
+        // break the bound that stage 2's capped outlier limit (fit.cpp) establishes.
+        PlaneMoments both = moments[s];
+        both.merge(moments[t]);
+        if (const PlaneFit f = fit_plane(both); f.ok && f.rms > params.grow_distance) continue;
         // Otherwise the one not over the cap is complete, and so are both when neither is.
         const bool s_farther = st_over || (!ts_over && mean_so_far(st, points[s].size()) >
                                                            mean_so_far(ts, points[t].size()));
