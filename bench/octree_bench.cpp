@@ -179,7 +179,7 @@ void BM_OctoMapFind(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
 }
 
-BENCHMARK(BM_OctoMapInsertPointCloud)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_OctoMapInsertPointCloud)->Unit(benchmark::kMillisecond)->MinTime(2.0)->MeasureProcessCPUTime();
 BENCHMARK(BM_OctoMapFind)->Unit(benchmark::kNanosecond);
 #endif
 
@@ -188,7 +188,8 @@ constexpr int kTbb = static_cast<int>(Backend::Tbb);
 constexpr int kOmp = static_cast<int>(Backend::OpenMP);
 
 BENCHMARK(BM_OursInsertFreeSpace)
-    ->Args({kSerial, 1})->Args({kTbb, 2})->Args({kOmp, 2})->Unit(benchmark::kMillisecond);
+    ->Args({kSerial, 1})->Args({kTbb, 2})->Args({kOmp, 2})->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime();  // CPU time of every thread, not only the caller's
 BENCHMARK(BM_OursInsertPoints)
     ->Args({kSerial, 1})->Args({kTbb, 2})->Args({kOmp, 2})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_OursFind)->Unit(benchmark::kNanosecond);

@@ -69,8 +69,8 @@ Walked reference(const octree_keys::OctreeKeyParams& p, const TestRays& t,
 
 template <bool Shared>
 Walked vector_walk(const octree_keys::OctreeKeyParams& p, const TestRays& t,
-                   const std::vector<octree_keys::RaySegment>& seg,
-                   const cell_bitmap::KeyBox& box) {
+                   const std::vector<octree_keys::RaySegment>& seg, const cell_bitmap::KeyBox& box,
+                   int lanes) {
   const cell_bitmap::Bitmap layout(box);
   cell_bitmap::ByteMap map(layout);
   const auto view = octree_keys::ByteMapView::of(map, p);
@@ -81,7 +81,8 @@ Walked vector_walk(const octree_keys::OctreeKeyParams& p, const TestRays& t,
     spilled.insert({x, y, z});
   };
   w.count = octree_keys::walk_segments_bytes<Shared>(
-      p, seg.data(), 0, seg.size(), [&](size_t i) { return &t.origins[3 * i]; }, view, spill);
+      p, seg.data(), 0, seg.size(), [&](size_t i) { return &t.origins[3 * i]; }, view, spill,
+      lanes);
   for (uint32_t z = 0; z < map.extent(2); ++z)
     for (uint32_t y = 0; y < map.extent(1); ++y)
       for (uint32_t x = 0; x < map.extent(0); ++x)
@@ -119,19 +120,23 @@ TEST(OctreeRayWalk, VectorWalkMarksTheCellsOfWalkSegment) {
     }
     slab.lo[2] = half - 2;
     slab.hi[2] = half + 3;
-    for (const auto& box : {full, centre, slab}) {
-      const Walked plain = vector_walk<false>(p, t, seg, box);
-      EXPECT_EQ(plain.count, ref.count) << "depth " << depth;
-      EXPECT_EQ(plain.cells, ref.cells) << "depth " << depth;
-      const Walked shared = vector_walk<true>(p, t, seg, box);
-      EXPECT_EQ(shared.count, ref.count);
-      EXPECT_EQ(shared.cells, ref.cells);
-    }
-    // Odd and even ray counts, and a single ray: the lane bookkeeping at the end.
-    for (size_t n : {size_t{1}, size_t{2}, size_t{3}, size_t{64}, size_t{65}}) {
-      const std::vector<octree_keys::RaySegment> part(seg.begin(), seg.begin() + n);
-      EXPECT_EQ(vector_walk<false>(p, t, part, full).cells, reference(p, t, part).cells) << n;
-      EXPECT_EQ(vector_walk<false>(p, t, part, full).count, reference(p, t, part).count) << n;
+    // Every width: 4 lanes (AVX2, when the CPU has it), 2 (SSE2), 1 (scalar).
+    for (int lanes : {4, 2, 1}) {
+      for (const auto& box : {full, centre, slab}) {
+        const Walked plain = vector_walk<false>(p, t, seg, box, lanes);
+        EXPECT_EQ(plain.count, ref.count) << "depth " << depth << " lanes " << lanes;
+        EXPECT_EQ(plain.cells, ref.cells) << "depth " << depth << " lanes " << lanes;
+        const Walked shared = vector_walk<true>(p, t, seg, box, lanes);
+        EXPECT_EQ(shared.count, ref.count);
+        EXPECT_EQ(shared.cells, ref.cells);
+      }
+      // Ray counts below, at and above the lane count: the lane bookkeeping at the end.
+      for (size_t n : {size_t{1}, size_t{2}, size_t{3}, size_t{5}, size_t{64}, size_t{65}}) {
+        const std::vector<octree_keys::RaySegment> part(seg.begin(), seg.begin() + n);
+        const Walked got = vector_walk<false>(p, t, part, full, lanes), want = reference(p, t, part);
+        EXPECT_EQ(got.cells, want.cells) << n << " rays, lanes " << lanes;
+        EXPECT_EQ(got.count, want.count) << n << " rays, lanes " << lanes;
+      }
     }
   }
 }

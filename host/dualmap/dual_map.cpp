@@ -43,6 +43,7 @@ ScanInsertReport DualMap::add_scan(const Exec& exec, const Scan& scan, const Seg
   const int scan_index = scans_++;
   ScanInsertReport rep;
   const Eigen::Isometry3d T = scan.viewpoint.matrix();
+  origins_.push_back(T.translation());
   std::vector<float> world(3 * n, std::nanf(""));
   for (size_t i = 0; i < n; ++i) {
     if (!scan.valid(i)) continue;

@@ -64,6 +64,8 @@ class DualMap {
   const std::vector<float>& plane_triangles() const { return triangles_; }
   const std::vector<int>& plane_triangle_ids() const { return triangle_ids_; }
   int scan_count() const { return scans_; }
+  /// The sensor position (viewpoint translation, map frame) of every scan added.
+  const std::vector<Eigen::Vector3d>& scan_origins() const { return origins_; }
   const DualMapOptions& options() const { return options_; }
 
   /// Recomputes every plane's polygon (convex hull of its points projected on the plane).
@@ -79,6 +81,7 @@ class DualMap {
   std::vector<float> triangles_;
   std::vector<int> triangle_ids_;
   int scans_ = 0;
+  std::vector<Eigen::Vector3d> origins_;
 };
 
 }  // namespace dualmap

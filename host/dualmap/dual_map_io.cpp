@@ -1,6 +1,7 @@
 #include "host/dualmap/dual_map_io.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -127,6 +128,62 @@ std::string map_json(const DualMap& map) {
   return j.dump(2) + "\n";
 }
 
+RenderView choose_render_view(const std::vector<float>& xyz,
+                              const std::vector<Eigen::Vector3d>& sensors) {
+  RenderView v;
+  const size_t n = xyz.size() / 3;
+  if (n == 0) return v;
+  // The box of the central 90% of the geometry on each axis: a scan is densest near its
+  // sensor, so this frames where the content is, not the few far returns.
+  Eigen::Vector3d lo, hi, full_lo, full_hi;
+  std::vector<float> axis(n);
+  for (int a = 0; a < 3; ++a) {
+    for (size_t i = 0; i < n; ++i) axis[i] = xyz[3 * i + a];
+    const auto [min_it, max_it] = std::minmax_element(axis.begin(), axis.end());
+    full_lo[a] = *min_it;
+    full_hi[a] = *max_it;
+    const size_t k_lo = n / 20, k_hi = n - 1 - n / 20;
+    std::nth_element(axis.begin(), axis.begin() + k_lo, axis.end());
+    lo[a] = axis[k_lo];
+    std::nth_element(axis.begin(), axis.begin() + k_hi, axis.end());
+    hi[a] = axis[k_hi];
+  }
+  v.centre = (lo + hi) / 2;
+  v.radius = std::max((hi - lo).norm() / 2, 0.5);
+  // A room (all the geometry within 12 m on x and y): from above its corner on the sensors'
+  // side (the -x,-y one by default), the near walls and ceiling cut away. A larger scene (a
+  // street, a hall) scanned from its edge: from behind the sensors, the way the scanner looked,
+  // with nothing cut (ceilings are left out as planes). 47 degrees up either way.
+  const Eigen::Vector2d ext = (hi - lo).head<2>(), full_ext = (full_hi - full_lo).head<2>();
+  Eigen::Vector2d side(-0.55, -0.75);
+  bool from_sensor = false;
+  if (!sensors.empty()) {
+    Eigen::Vector3d s = Eigen::Vector3d::Zero();
+    for (const auto& p : sensors) s += p;
+    s /= static_cast<double>(sensors.size());
+    const Eigen::Vector2d off = (s - v.centre).head<2>();
+    bool inside = true;  // in the middle of the box (15% margins)
+    for (int a = 0; a < 2; ++a) {
+      inside = inside && std::abs(off[a]) < 0.35 * ext[a];
+      if (off[a] > 0.1 * ext[a]) side[a] = -side[a];  // the corner on the sensors' side
+    }
+    if (!inside && std::max(full_ext.x(), full_ext.y()) > 12.0 && off.norm() > 1e-6) {
+      from_sensor = true;
+      side = off;
+      v.centre.head<2>() += 0.3 * off;  // aim back towards the sensors: their surroundings show
+    }
+  }
+  side.normalize();
+  const Eigen::Vector3d dir = Eigen::Vector3d(side.x() * 0.93, side.y() * 0.93, 1.0).normalized();
+  if (from_sensor) {
+    v.eye = v.centre + dir * (3.0 * v.radius);
+  } else {
+    v.eye = v.centre + dir * (2.2 * v.radius);
+    v.near = 1.85 * v.radius;
+  }
+  return v;
+}
+
 void render_map_png(const std::string& path, const DualMap& map, int width, int height) {
   std::vector<uint8_t> rgb(3 * static_cast<size_t>(width) * height, 255);
   sim::TriangleMesh mesh;
@@ -148,23 +205,15 @@ void render_map_png(const std::string& path, const DualMap& map, int width, int 
   mesh.tri_label.assign(colour_id.size(), 1);
   mesh.tri_surface.assign(colour_id.size(), 0);
   if (!colour_id.empty()) {
-    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
-    for (size_t i = 0; i + 2 < mesh.vertices.size(); i += 3) {
-      const Eigen::Vector3d p(mesh.vertices[i], mesh.vertices[i + 1], mesh.vertices[i + 2]);
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
-    }
+    const RenderView view = choose_render_view(mesh.vertices, map.scan_origins());
     const sim::RayScene scene(std::move(mesh));
-    const Eigen::Vector3d centre = (lo + hi) / 2, ext = hi - lo;
-    const double radius = std::max(ext.norm() / 2, 0.5);
-    // Above the corner of the box (-x, -y side), looking at the centre: walls of the far side
-    // and the floor are visible; the near ceiling is cut away by a near plane below it.
-    const Eigen::Vector3d eye = centre + Eigen::Vector3d(-0.55, -0.75, 1.0).normalized() * (2.2 * radius);
-    const Eigen::Vector3d fwd = (centre - eye).normalized();
+    const Eigen::Vector3d& eye = view.eye;
+    const double radius = view.radius;
+    const Eigen::Vector3d fwd = (view.centre - eye).normalized();
     const Eigen::Vector3d right = fwd.cross(Eigen::Vector3d::UnitZ()).normalized();
     const Eigen::Vector3d up = right.cross(fwd);
     const double tan_half = std::tan(25.0 * M_PI / 180.0);
-    const double near = std::max(0.0, (eye - centre).norm() - 0.35 * radius);
+    const double near = view.near;
     const float nearf = static_cast<float>(near);
     const Eigen::Vector3d light = Eigen::Vector3d(0.3, 0.2, 1.0).normalized();
     (void)light;
