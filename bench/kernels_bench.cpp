@@ -193,6 +193,17 @@ const std::vector<Kernel>& kernels() {
       {"normals_triangle", 14, [](const Exec& e, const BenchScene& b, bool want) {
          return keep(estimate_normals(e, b.scan, b.mesh, method(NormalMethod::Triangle)), want);
        }, true},
+      {"normals_triangle_reused", 14, [](const Exec& e, const BenchScene& b, bool want) {
+         // The same kernel into one Normals kept across iterations (estimate_normals_into), as
+         // a pipeline processing scan after scan does: no allocation, zero fill or page fault
+         // is timed. This is the row to compare with memcpy_14B, whose destination is also
+         // allocated and touched once before the timed loop. Traffic per point: the kernel
+         // reads 13 bytes (xyz, tri) and writes 16 (normal, planarity), memcpy_14B reads 14
+         // and writes 14. normals_triangle above allocates fresh outputs on every call.
+         static Normals n;
+         estimate_normals_into(e, b.scan, b.mesh, method(NormalMethod::Triangle), n);
+         return keep(n, want);
+       }, true},
       {"normals_pca5", 14, [](const Exec& e, const BenchScene& b, bool want) {
          return keep(estimate_normals(e, b.scan, b.mesh, method(NormalMethod::Pca)), want);
        }, true},

@@ -39,12 +39,13 @@ struct Scratch {
   VertexRow v[3];
   CellRow cell[2];
   float* out;
+  float* acc;
   uint8_t* tri_local;  // cell flags of row r0 - 1 (computed, not written to the mesh)
   uint8_t* tri_zero;   // a row of zero flags
 
   void prepare(int cols) {
     const size_t n = static_cast<size_t>(cols) + 1;
-    const size_t need = (3 * kVertexFields + 2 * kCellFields + 4) * n;
+    const size_t need = (3 * kVertexFields + 2 * kCellFields + 4 + 7) * n;
     if (f.size() < need) f.resize(need);
     if (b.size() < 2 * n) b.resize(2 * n);
     float* p = f.data();
@@ -58,6 +59,7 @@ struct Scratch {
       p += kCellFields * n;
     }
     out = p;  // 4 rows: nx, ny, nz, planarity of one vertex row before interleaving
+    acc = p + 4 * n;  // 7 rows: the Triangle sums of one vertex row
     tri_local = b.data();
     tri_zero = b.data() + n;
     std::memset(tri_zero, 0, n);
@@ -70,20 +72,23 @@ Scratch& scratch(int cols) {
   return s;
 }
 
-[[gnu::always_inline]] inline void load_vertex_row(const RowKernelArgs& a, int r, VertexRow v) {
+/// Columns [c0, c1) of vertex row r into v: x, y, z, and (kLimit) the mesh_vertex_limit of each vertex, which only
+/// the flag computation reads (NormalsFromMesh skips it: one sqrt per vertex less).
+template <bool kLimit>
+[[gnu::always_inline]] inline void load_vertex_row(const RowKernelArgs& a, int r, VertexRow v,
+                                                   size_t c0, size_t c1) {
   const float* p = a.xyz + 3 * static_cast<size_t>(r) * static_cast<size_t>(a.cols);
-  const size_t cols = static_cast<size_t>(a.cols);
   const vec3 origin = a.origin;
   const gpu::MeshParamsGpu prm = a.mesh;
   float* __restrict f = v.f;
   const size_t n = v.n;
 #pragma GCC ivdep  // the scratch row never overlaps the scan's points
-  for (size_t c = 0; c < cols; ++c) {
+  for (size_t c = c0; c < c1; ++c) {
     const vec3 q = {p[3 * c], p[3 * c + 1], p[3 * c + 2]};
     f[kX * n + c] = q.x;
     f[kY * n + c] = q.y;
     f[kZ * n + c] = q.z;
-    f[kLim * n + c] = gpu::mesh_vertex_limit(q, origin, prm);
+    if constexpr (kLimit) f[kLim * n + c] = gpu::mesh_vertex_limit(q, origin, prm);
   }
 }
 
@@ -93,70 +98,98 @@ inline vec3 at(const float* f, size_t n, size_t c) {
 
 void zero_cells(CellRow cr) { std::memset(cr.f, 0, kCellFields * cr.n * sizeof(float)); }
 
-inline void store_weight(float* f, size_t n, size_t j, size_t first, const gpu::TriangleWeight& w) {
-  f[(first + 0) * n + j] = w.t.x;
-  f[(first + 1) * n + j] = w.t.y;
-  f[(first + 2) * n + j] = w.t.z;
-  f[(first + 3) * n + j] = w.unit.x;
-  f[(first + 4) * n + j] = w.unit.y;
-  f[(first + 5) * n + j] = w.unit.z;
-  f[(first + 6) * n + j] = w.count;
-}
-
-inline gpu::TriangleWeight load_weight(const float* f, size_t n, size_t j, size_t first) {
-  gpu::TriangleWeight w;
-  w.t = {f[(first + 0) * n + j], f[(first + 1) * n + j], f[(first + 2) * n + j]};
-  w.unit = {f[(first + 3) * n + j], f[(first + 4) * n + j], f[(first + 5) * n + j]};
-  w.count = f[(first + 6) * n + j];
-  return w;
-}
-
 /// (flags & (1 << bit)) != 0, spelled so that GCC's vectorizer accepts it: it folds the plain
 /// test of bit 0 into a 1-bit conversion it cannot vectorize.
 inline bool flag_set(gpu::uint flags, int bit) {
   return static_cast<int32_t>(flags << (31 - bit)) < 0;
 }
 
-/// Cell row between vertex rows top and bot. kFlags: compute the flags (mesh_cell_eval) into
-/// tri_row; else read them from tri_row. kWeights: store the triangle weights into cr.
+/// Turns the cross products t (fields first..first+2 of cr) of the triangles with flag bit
+/// kBit of cells [c0, c1) of one cell row into their triangle_weight, in place: t or 0, unit t / |t| or 0, count
+/// 1 or 0 (fields first+3..first+6). One triangle at a time keeps the loop at 8 streams.
+template <int kBit>
+[[gnu::always_inline]] inline void weights_in_place(const uint8_t* __restrict tri_row, size_t c0,
+                                                    size_t c1, CellRow cr, size_t first) {
+  const size_t n = cr.n;
+  float* __restrict tx = cr.f + (first + 0) * n + 1;  // index c + 1 holds cell c
+  float* __restrict ty = cr.f + (first + 1) * n + 1;
+  float* __restrict tz = cr.f + (first + 2) * n + 1;
+  float* __restrict ux = cr.f + (first + 3) * n + 1;
+  float* __restrict uy = cr.f + (first + 4) * n + 1;
+  float* __restrict uz = cr.f + (first + 5) * n + 1;
+  float* __restrict cnt = cr.f + (first + 6) * n + 1;
+#pragma GCC ivdep  // the seven fields are disjoint
+  for (size_t c = c0; c < c1; ++c) {
+    // gpu::triangle_weight spelled per component (the same operations; GCC if-converts
+    // float selects, not the struct selects of the element function).
+    const vec3 t = {tx[c], ty[c], tz[c]};
+    const float len = gpu::length(t);
+    const bool ok = flag_set(tri_row[c], kBit) & (len > 0.0f);
+    const float inv = 1.0f / len;
+    tx[c] = ok ? t.x : 0.0f;
+    ty[c] = ok ? t.y : 0.0f;
+    tz[c] = ok ? t.z : 0.0f;
+    ux[c] = ok ? t.x * inv : 0.0f;
+    uy[c] = ok ? t.y * inv : 0.0f;
+    uz[c] = ok ? t.z * inv : 0.0f;
+    cnt[c] = ok ? 1.0f : 0.0f;
+  }
+}
+
+/// Cells [c0, c1) (c1 <= cols - 1) of the cell row between vertex rows top and bot. kFlags: compute the flags (mesh_cell_eval) into
+/// tri_row; else read them from tri_row. kWeights: store the triangle weights into cr (the
+/// cross products first, then weights_in_place per triangle: fewer live streams per loop, so
+/// the vectorized loops keep their pointers in registers).
 template <bool kFlags, bool kWeights>
-[[gnu::always_inline]] inline void cell_row(const RowKernelArgs& a, VertexRow top, VertexRow bot, uint8_t* __restrict tri_row,
-              CellRow cr) {
-  const size_t last = static_cast<size_t>(a.cols) - 1;
+[[gnu::always_inline]] inline void cell_row(const RowKernelArgs& a, VertexRow top, VertexRow bot,
+                                            uint8_t* __restrict tri_row, CellRow cr, size_t c0,
+                                            size_t c1) {
   const vec3 origin = a.origin;
   const gpu::MeshParamsGpu prm = a.mesh;
   const float* __restrict t = top.f;
   const float* __restrict b = bot.f;
   const size_t n = top.n;
-  float* __restrict w = cr.f;
+  const size_t m = cr.n;
+  float* __restrict ux = cr.f + kTux * m + 1;
+  float* __restrict uy = cr.f + kTuy * m + 1;
+  float* __restrict uz = cr.f + kTuz * m + 1;
+  float* __restrict lx = cr.f + kTlx * m + 1;
+  float* __restrict ly = cr.f + kTly * m + 1;
+  float* __restrict lz = cr.f + kTlz * m + 1;
 #pragma GCC ivdep  // outputs never overlap the scratch rows read
-  for (size_t c = 0; c < last; ++c) {
+  for (size_t c = c0; c < c1; ++c) {
     const vec3 p00 = at(t, n, c), p01 = at(t, n, c + 1), p10 = at(b, n, c), p11 = at(b, n, c + 1);
     vec3 n_up, n_lo;
-    gpu::uint flags;
     if constexpr (kFlags) {
-      flags = gpu::mesh_cell_eval(p00, p01, p10, p11, t[kLim * n + c], t[kLim * n + c + 1],
-                                  b[kLim * n + c], b[kLim * n + c + 1], origin, prm, n_up, n_lo);
-      tri_row[c] = static_cast<uint8_t>(flags);
+      tri_row[c] = static_cast<uint8_t>(
+          gpu::mesh_cell_eval(p00, p01, p10, p11, t[kLim * n + c], t[kLim * n + c + 1],
+                              b[kLim * n + c], b[kLim * n + c + 1], origin, prm, n_up, n_lo));
     } else {
-      flags = tri_row[c];
       n_up = gpu::cross(p01 - p00, p11 - p00);  // = cell_triangle_cross(upper)
       n_lo = gpu::cross(p11 - p00, p10 - p00);  // = cell_triangle_cross(lower)
     }
     if constexpr (kWeights) {
-      static_assert(gpu::kMeshTriUpper == 1u && gpu::kMeshTriLower == 2u);
-      store_weight(w, n, c + 1, kTux, gpu::triangle_weight(n_up, flag_set(flags, 0)));
-      store_weight(w, n, c + 1, kTlx, gpu::triangle_weight(n_lo, flag_set(flags, 1)));
+      ux[c] = n_up.x;
+      uy[c] = n_up.y;
+      uz[c] = n_up.z;
+      lx[c] = n_lo.x;
+      ly[c] = n_lo.y;
+      lz[c] = n_lo.z;
     }
   }
-  {
-    if constexpr (kFlags) tri_row[last] = 0;
-    if constexpr (kWeights) {
-      const gpu::TriangleWeight zero = gpu::triangle_weight(vec3{0.0f, 0.0f, 0.0f}, false);
-      store_weight(w, n, last + 1, kTux, zero);
-      store_weight(w, n, last + 1, kTlx, zero);
-    }
+  if constexpr (kWeights) {
+    static_assert(gpu::kMeshTriUpper == 1u && gpu::kMeshTriLower == 2u);
+    weights_in_place<0>(tri_row, c0, c1, cr, kTux);
+    weights_in_place<1>(tri_row, c0, c1, cr, kTlx);
   }
+}
+
+/// The last column of a cell row (no cell): flag 0, zero weights.
+template <bool kFlags, bool kWeights>
+[[gnu::always_inline]] inline void finish_cell_row(size_t last, uint8_t* tri_row, CellRow cr) {
+  if constexpr (kFlags) tri_row[last] = 0;
+  if constexpr (kWeights)
+    for (size_t k = 0; k < kCellFields; ++k) cr.f[k * cr.n + 1 + last] = 0.0f;
 }
 
 [[gnu::always_inline]] inline void nbr_row(const uint8_t* prev, const uint8_t* cur, int cols, uint8_t* out) {
@@ -165,90 +198,113 @@ template <bool kFlags, bool kWeights>
     out[c] = static_cast<uint8_t>(gpu::mesh_nbr_bits(cur[c], prev[c], cur[c - 1], prev[c - 1]));
 }
 
-/// Normals of vertex row v from the cell rows above (prev) and below (cur): the six triangles
+/// Normals of columns [c0, c1) of vertex row v from the cell rows above (prev) and below (cur): the six triangles
 /// in normal_triangle's order (cur cell c upper, lower; cur cell c-1 upper; prev cell c lower;
 /// prev cell c-1 upper, lower), summed component by component from +0 exactly as
-/// triangle_sums_add does, then normal_from_sums.
-[[gnu::always_inline]] inline void normal_row(const RowKernelArgs& a, int r, VertexRow v, CellRow prev, CellRow cur,
-                float* tmp) {
+/// triangle_sums_add does, then normal_from_sums. One loop per summed field (seven loads, one
+/// store: the pointers stay in registers), then one loop for normal_from_sums.
+[[gnu::always_inline]] inline void normal_row(const RowKernelArgs& a, int r, VertexRow v,
+                                              CellRow prev, CellRow cur, float* tmp, float* acc,
+                                              size_t c0, size_t c1) {
   const vec3 origin = a.origin;
   const size_t cols = static_cast<size_t>(a.cols);
   const size_t n = v.n;
+  for (size_t f = 0; f < 7; ++f) {
+    const size_t o = f * n;
+    // Index j = c + 1 holds cell c, j = c cell c - 1 (the zero cell for c = 0).
+    const float* __restrict cu = cur.f + kTux * n + o;
+    const float* __restrict cl = cur.f + kTlx * n + o;
+    const float* __restrict pu = prev.f + kTux * n + o;
+    const float* __restrict pl = prev.f + kTlx * n + o;
+    float* __restrict s = acc + o;
+#pragma GCC ivdep  // acc never overlaps the cell rows
+    for (size_t c = c0; c < c1; ++c) {
+      float x = 0.0f;
+      x = x + cu[c + 1];
+      x = x + cl[c + 1];
+      x = x + cu[c];
+      x = x + pl[c + 1];
+      x = x + pu[c];
+      x = x + pl[c];
+      s[c] = x;
+    }
+  }
   const float* __restrict px = v.f + kX * n;
   const float* __restrict py = v.f + kY * n;
   const float* __restrict pz = v.f + kZ * n;
-  // The 6 contributions as (array base, offset): field f of contribution k at base[k] + f * n.
-  const float* __restrict cu = cur.f + kTux * n;
-  const float* __restrict cl = cur.f + kTlx * n;
-  const float* __restrict pu = prev.f + kTux * n;
-  const float* __restrict pl = prev.f + kTlx * n;
+  const float* __restrict sx = acc, *__restrict sy = acc + n, *__restrict sz = acc + 2 * n;
+  const float* __restrict ux = acc + 3 * n, *__restrict uy = acc + 4 * n, *__restrict uz = acc + 5 * n;
+  const float* __restrict cnt = acc + 6 * n;
+  float* __restrict ox = tmp, *__restrict oy = tmp + n, *__restrict oz = tmp + 2 * n;
+  float* __restrict opl = tmp + 3 * n;
 #pragma GCC ivdep  // outputs never overlap the scratch rows read
-  for (size_t c = 0; c < cols; ++c) {
-    const size_t j = c + 1, jm = c;  // cell c and cell c - 1 (zero cell for c = 0)
-    float acc[7];
-    for (int f = 0; f < 7; ++f) {
-      const size_t o = static_cast<size_t>(f) * n;
-      float x = 0.0f;
-      x = x + cu[o + j];
-      x = x + cl[o + j];
-      x = x + cu[o + jm];
-      x = x + pl[o + j];
-      x = x + pu[o + jm];
-      x = x + pl[o + jm];
-      acc[f] = x;
-    }
+  for (size_t c = c0; c < c1; ++c) {
     gpu::TriangleSums s;
-    s.sum = {acc[0], acc[1], acc[2]};
-    s.sum_unit = {acc[3], acc[4], acc[5]};
-    s.count = acc[6];
+    s.sum = {sx[c], sy[c], sz[c]};
+    s.sum_unit = {ux[c], uy[c], uz[c]};
+    s.count = cnt[c];
     const vec3 p = {px[c], py[c], pz[c]};
     vec3 nc;
     float plc;
     gpu::normal_from_sums(s, p, gpu::all_finite(p), origin, nc, plc);
-    tmp[c] = nc.x;  // SoA first: the compiler does not vectorize 3-strided stores
-    tmp[n + c] = nc.y;
-    tmp[2 * n + c] = nc.z;
-    tmp[3 * n + c] = plc;
+    ox[c] = nc.x;  // SoA first: the compiler does not vectorize 3-strided stores
+    oy[c] = nc.y;
+    oz[c] = nc.z;
+    opl[c] = plc;
   }
   const size_t base = static_cast<size_t>(r) * cols;
-  float* out_n = a.normal + 3 * base;
-  for (size_t c = 0; c < cols; ++c) {
-    out_n[3 * c] = tmp[c];
-    out_n[3 * c + 1] = tmp[n + c];
-    out_n[3 * c + 2] = tmp[2 * n + c];
+  float* __restrict out_n = a.normal + 3 * base;
+  for (size_t c = c0; c < c1; ++c) {
+    out_n[3 * c] = ox[c];
+    out_n[3 * c + 1] = oy[c];
+    out_n[3 * c + 2] = oz[c];
   }
-  std::memcpy(a.planarity + base, tmp + 3 * n, cols * sizeof(float));
+  std::memcpy(a.planarity + base + c0, opl + c0, (c1 - c0) * sizeof(float));
 }
+
+/// Columns per tile of a row: the cells, weights and sums of one tile (about 22 KB) stay in
+/// L1 between the loops that write and read them; only the previous cell row comes from L2.
+constexpr size_t kTile = 128;
 
 template <RowMode kMode>
 [[gnu::always_inline]] inline void run_block(const RowKernelArgs& a, int r0, int r1) {
   constexpr bool kFlags = kMode != RowMode::NormalsFromMesh;
   constexpr bool kNormals = kMode != RowMode::Mesh;
   const int cols = a.cols;
+  const size_t ucols = static_cast<size_t>(cols), last = ucols - 1;
   Scratch& s = scratch(cols);
   VertexRow top = s.v[0], bot = s.v[1];
   CellRow prev = s.cell[0], cur = s.cell[1];
   const uint8_t* prev_tri = s.tri_zero;
-  load_vertex_row(a, r0, top);
+  load_vertex_row<kFlags>(a, r0, top, 0, ucols);
   if (r0 > 0) {
-    load_vertex_row(a, r0 - 1, s.v[2]);
+    load_vertex_row<kFlags>(a, r0 - 1, s.v[2], 0, ucols);
     uint8_t* row = kFlags ? s.tri_local : a.tri + static_cast<size_t>(r0 - 1) * cols;
-    cell_row<kFlags, kNormals>(a, s.v[2], top, row, prev);
+    cell_row<kFlags, kNormals>(a, s.v[2], top, row, prev, 0, last);
+    finish_cell_row<kFlags, kNormals>(last, row, prev);
     prev_tri = row;
   } else if constexpr (kNormals) {
     zero_cells(prev);
   }
   for (int r = r0; r < r1; ++r) {
     uint8_t* tri_row = a.tri + static_cast<size_t>(r) * cols;
-    if (r + 1 < a.rows) {
-      load_vertex_row(a, r + 1, bot);
-      cell_row<kFlags, kNormals>(a, top, bot, tri_row, cur);
-    } else {
-      if constexpr (kFlags) std::memset(tri_row, 0, static_cast<size_t>(cols));
+    const bool below = r + 1 < a.rows;
+    if (!below) {
+      if constexpr (kFlags) std::memset(tri_row, 0, ucols);
       if constexpr (kNormals) zero_cells(cur);
     }
+    // Tile [c0, c1): vertices of row r + 1 up to c1 (cell c1 - 1 needs vertex c1), cells
+    // [c0, min(c1, last)), then the normals of vertices [c0, c1), which read cells c0 - 1 .. c1 - 1.
+    for (size_t c0 = 0; c0 < ucols; c0 += kTile) {
+      const size_t c1 = c0 + kTile < ucols ? c0 + kTile : ucols;
+      if (below) {
+        load_vertex_row<kFlags>(a, r + 1, bot, c0 == 0 ? 0 : c0 + 1, c1 < ucols ? c1 + 1 : ucols);
+        cell_row<kFlags, kNormals>(a, top, bot, tri_row, cur, c0, c1 < last ? c1 : last);
+        if (c1 == ucols) finish_cell_row<kFlags, kNormals>(last, tri_row, cur);
+      }
+      if constexpr (kNormals) normal_row(a, r, top, prev, cur, s.out, s.acc, c0, c1);
+    }
     if constexpr (kFlags) nbr_row(prev_tri, tri_row, cols, a.nbr + static_cast<size_t>(r) * cols);
-    if constexpr (kNormals) normal_row(a, r, top, prev, cur, s.out);
     prev_tri = tri_row;
     std::swap(prev, cur);
     std::swap(top, bot);
@@ -283,7 +339,7 @@ RowKernelArgs row_kernel_args(const Scan& scan, const gpu::MeshParamsGpu& prm) {
 #ifdef DUALMAP_NO_IFUNC
 #define DUALMAP_ROW_CLONES
 #else
-#define DUALMAP_ROW_CLONES [[gnu::target_clones("avx2", "default")]]
+#define DUALMAP_ROW_CLONES [[gnu::target_clones("arch=x86-64-v4", "avx2", "default")]]
 #endif
 
 DUALMAP_ROW_CLONES void run_mesh_block(const RowKernelArgs& a, int r0, int r1) {

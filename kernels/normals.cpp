@@ -2,6 +2,7 @@
 #include "kernels/normals.hpp"
 
 #include "kernels/grid_loop.hpp"
+#include "kernels/huge_pages.hpp"
 #include "kernels/kernel_checks.hpp"
 #if DUALMAP_HAVE_VULKAN
 #include "kernels/vulkan/kernels.hpp"
@@ -27,6 +28,19 @@ gpu::NormalParamsGpu normal_params_gpu(const Scan& scan, const NormalParams& par
 
 Normals estimate_normals(const Exec& exec, const Scan& scan, const Mesh& mesh,
                          const NormalParams& params) {
+  Normals out;
+  // Fresh outputs: ask for huge pages (16 faults instead of 8192 for a 1024x2048 scan; on this
+  // kind of virtualized machine each 4 KiB fault costs microseconds). No effect on the values.
+  if (exec.backend != Backend::Vulkan) {
+    reserve_huge(out.n, 3 * scan.size());
+    reserve_huge(out.planarity, scan.size());
+  }
+  estimate_normals_into(exec, scan, mesh, params, out);
+  return out;
+}
+
+void estimate_normals_into(const Exec& exec, const Scan& scan, const Mesh& mesh,
+                           const NormalParams& params, Normals& out) {
   detail::check_scan_xyz(scan);
   if (mesh.rows != scan.rows || mesh.cols != scan.cols || mesh.tri.size() != scan.size() ||
       mesh.nbr.size() != scan.size())
@@ -38,11 +52,12 @@ Normals estimate_normals(const Exec& exec, const Scan& scan, const Mesh& mesh,
   if (params.min_points < 3)
     throw Error("normals", "min_points must be >= 3, got " + std::to_string(params.min_points));
 #if DUALMAP_HAVE_VULKAN
-  if (exec.backend == Backend::Vulkan)
-    return vulkan::estimate_normals(scan, mesh, normal_params_gpu(scan, params));
+  if (exec.backend == Backend::Vulkan) {
+    out = vulkan::estimate_normals(scan, mesh, normal_params_gpu(scan, params));
+    return;
+  }
 #endif
   detail::check_cpu_backend(exec, "normals");
-  Normals out;
   out.n.resize(3 * scan.size());
   out.planarity.resize(scan.size());
   if (params.method == NormalMethod::Triangle) {
@@ -54,7 +69,7 @@ Normals estimate_normals(const Exec& exec, const Scan& scan, const Mesh& mesh,
     detail::for_each_row_block(exec, scan.rows, scan.cols, [&](int r0, int r1) {
       detail::run_row_block(detail::RowMode::NormalsFromMesh, a, r0, r1);
     });
-    return out;
+    return;
   }
   const gpu::NormalParamsGpu prm = normal_params_gpu(scan, params);
   const float* xyz = scan.xyz.data();
@@ -67,7 +82,6 @@ Normals estimate_normals(const Exec& exec, const Scan& scan, const Mesh& mesh,
     gpu::normal_at(xyz, tri, nbr, r, c, prm, ni, planarity[i]);
     gpu::store_point(n, static_cast<gpu::uint>(i), ni);
   });
-  return out;
 }
 
 }  // namespace dualmap

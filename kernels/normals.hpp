@@ -38,6 +38,13 @@ struct Normals {
 Normals estimate_normals(const Exec& exec, const Scan& scan, const Mesh& mesh,
                          const NormalParams& params = {});
 
+/// estimate_normals into a caller-owned `out`, for pipelines that process scan after scan:
+/// out.n and out.planarity are resized to the scan (no allocation, no zero fill and no page
+/// faults when a previous scan had the same size) and every element is overwritten. Same
+/// results as estimate_normals, bit for bit; throws as it does (out is then unspecified).
+void estimate_normals_into(const Exec& exec, const Scan& scan, const Mesh& mesh,
+                           const NormalParams& params, Normals& out);
+
 /// build_mesh and estimate_normals with the Triangle method in one pass over the grid (each
 /// triangle's cross product serves both the mesh's viewing-angle test and the normals).
 /// Same results as the two calls, bit for bit; throws as they do.

@@ -37,7 +37,7 @@ struct TriangleWeight {
 
 inline TriangleWeight triangle_weight(vec3 t, bool valid) {
   const float len = length(t);
-  const bool ok = valid && len > 0.0f;
+  const bool ok = valid & (len > 0.0f);  // GLSL: && (mesh_element.hpp)
   const vec3 unit = t * (1.0f / len);
   const vec3 zero = {0.0f, 0.0f, 0.0f};
   TriangleWeight w;
