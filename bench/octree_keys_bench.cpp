@@ -47,6 +47,26 @@ void BM_PointKeys(benchmark::State& state) {
   state.SetLabel(backend_name(exec.backend));
 }
 
+/// The same into one PointKeys kept across iterations (point_keys_into), as an insertion loop
+/// over scans of one size runs it: no allocation or zero fill timed.
+void BM_PointKeysReused(benchmark::State& state) {
+  const auto xyz = room_points(181, 361);
+  const OctreeGrid grid{0.05, 16};
+  const Exec exec = exec_of(static_cast<int>(state.range(0)), 2);
+  const size_t n = xyz.size() / 3;
+  PointKeys keys;
+  point_keys_into(exec, grid, xyz.data(), n, keys);
+  if (keys.code != point_keys(Exec{Backend::Serial, 1}, grid, xyz.data(), n).code)
+    throw std::runtime_error("point keys differ from serial");
+  for (auto _ : state) {
+    point_keys_into(exec, grid, xyz.data(), n, keys);
+    benchmark::DoNotOptimize(keys.code.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * n));
+  state.SetLabel(backend_name(exec.backend));
+}
+
 void BM_RayKeys(benchmark::State& state) {
   const auto xyz = room_points(181, 361);
   const OctreeGrid grid{0.05, 16};
@@ -100,6 +120,7 @@ constexpr int kTbb = static_cast<int>(Backend::Tbb);
 constexpr int kOmp = static_cast<int>(Backend::OpenMP);
 
 BENCHMARK(BM_PointKeys)->Arg(kSerial)->Arg(kTbb)->Arg(kOmp)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PointKeysReused)->Arg(kSerial)->Arg(kTbb)->Arg(kOmp)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_RayKeys)->Arg(kSerial)->Arg(kTbb)->Arg(kOmp)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RayCellsCompacted)->Arg(kSerial)->Arg(kTbb)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SortUnique)->Arg(kSerial)->Arg(kTbb)->Unit(benchmark::kMillisecond);

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "host/core/error.hpp"
+#include "kernels/grid_loop.hpp"
 #if DUALMAP_HAVE_VULKAN
 #include "kernels/vulkan/kernels.hpp"
 #endif
@@ -55,22 +56,137 @@ OctreeKeyParams make_key_params(const OctreeGrid& grid, double max_range, size_t
   return p;
 }
 
-PointKeys point_keys(const Exec& exec, const OctreeGrid& grid, const float* xyz, size_t n) {
+namespace {
+
+/// octree_keys::point_code of points [b, e) into code, and their outside / invalid counts, in
+/// a form GCC vectorizes: no branch, no libm (point_code's short-circuit becomes masks; a
+/// coordinate outside the cube is replaced by 0 before the conversion to int, so the
+/// conversion never overflows). Same codes as point_code, bit for bit (test
+/// OctreeKeys.PointKeysEqualElementFunction): the same double products and comparisons.
+/// One axis of point_code: the key of coordinate f (coord_to_key) and whether it is inside,
+/// branch-free: an outside (or NaN) coordinate is replaced by 0 before the conversion to int,
+/// so the conversion never overflows; floor is truncation corrected for negatives.
+[[gnu::always_inline]] inline uint64_t axis_key(float f, double inv, double half, int32_t ihalf,
+                                                 uint64_t& inside) {
+  const double s = inv * static_cast<double>(f);
+  const bool ok = (s >= -half) & (s < half);  // NaN fails too
+  const double sc = ok ? s : 0.0;
+  const int32_t t = static_cast<int32_t>(sc);
+  const int32_t k = t - (static_cast<double>(t) > sc ? 1 : 0);
+  inside &= uint64_t{0} - static_cast<uint64_t>(ok);  // all ones or 0 (a select here stays a branch)
+  return static_cast<uint64_t>(static_cast<uint32_t>(k + ihalf));
+}
+
+/// octree_keys::spread_bits3 on a key already below 2^21.
+[[gnu::always_inline]] inline uint64_t spread3(uint64_t x) {
+  x = (x | (x << 32)) & 0x1f00000000ffffull;
+  x = (x | (x << 16)) & 0x1f0000ff0000ffull;
+  x = (x | (x << 8)) & 0x100f00f00f00f00full;
+  x = (x | (x << 4)) & 0x10c30c30c30c30c3ull;
+  x = (x | (x << 2)) & 0x1249249249249249ull;
+  return x;
+}
+
+/// octree_keys::point_code of points [b, e) into code, and their outside / invalid counts, in
+/// a form GCC vectorizes (no branch, no libm): the same double products and comparisons as
+/// coord_to_key, the same Morton code (test OctreeKeys.PointKeysEqualElementFunction).
+[[gnu::always_inline]] inline void point_codes_range(const OctreeKeyParams& p,
+                                                      const float* __restrict xyz, size_t b,
+                                                      size_t e, uint64_t* __restrict code,
+                                                      size_t& outside, size_t& invalid) {
+  const double inv = p.inv_resolution;
+  const double half = static_cast<double>(p.half_size);
+  const int32_t ihalf = static_cast<int32_t>(p.half_size);
+  uint64_t n_out = 0, n_bad = 0;
+  for (size_t i = b; i < e; ++i) {
+    const float x = xyz[3 * i], y = xyz[3 * i + 1], z = xyz[3 * i + 2];
+    uint64_t in = ~uint64_t{0};
+    const uint64_t kx = axis_key(x, inv, half, ihalf, in);
+    const uint64_t ky = axis_key(y, inv, half, ihalf, in);
+    const uint64_t kz = axis_key(z, inv, half, ihalf, in);
+    const uint64_t morton = spread3(kx) | (spread3(ky) << 1) | (spread3(kz) << 2);
+    code[i] = (morton & in) | (octree_keys::kNoKey & ~in);
+    // finite <=> |v| <= FLT_MAX (false for NaN and +-inf): std::isfinite without libm
+    const bool finite = (std::fabs(x) <= 3.40282347e38f) & (std::fabs(y) <= 3.40282347e38f) &
+                        (std::fabs(z) <= 3.40282347e38f);
+    n_out += (finite ? uint64_t{1} : uint64_t{0}) & ~in;
+    n_bad += finite ? uint64_t{0} : uint64_t{1};
+  }
+  outside = static_cast<size_t>(n_out);
+  invalid = static_cast<size_t>(n_bad);
+}
+
+/// point_codes_range compiled for AVX-512 / AVX2 where the CPU has them (ifunc), as the mesh
+/// row loops (kernels/mesh_rows.cpp): integer and IEEE double operations, the same results on
+/// every clone.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define DUALMAP_KEY_CLONES
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer) || __has_feature(address_sanitizer)
+#define DUALMAP_KEY_CLONES
+#endif
+#endif
+#ifndef DUALMAP_KEY_CLONES
+#define DUALMAP_KEY_CLONES [[gnu::target_clones("arch=x86-64-v4", "avx2", "default")]]
+#endif
+DUALMAP_KEY_CLONES void point_codes_block(const OctreeKeyParams& p, const float* xyz, size_t b,
+                                          size_t e, uint64_t* code, size_t* outside,
+                                          size_t* invalid) {
+  point_codes_range(p, xyz, b, e, code, *outside, *invalid);
+}
+
+constexpr size_t kPointBlock = size_t{1} << 14;  // points per task (fixed: counts are sums)
+
+}  // namespace
+
+void point_keys_into(const Exec& exec, const OctreeGrid& grid, const float* xyz, size_t n,
+                     PointKeys& out) {
   require_cpu(exec);
   const OctreeKeyParams p = make_key_params(grid, -1.0, n);
-  PointKeys out;
   out.code.resize(n);
+  out.outside = 0;
+  out.invalid = 0;
 #if DUALMAP_HAVE_VULKAN
-  if (exec.backend == Backend::Vulkan) vulkan::point_codes(p, xyz, n, out.code.data());
-  else
-#endif
-    parallel_for(exec, n, [&](size_t i) { out.code[i] = octree_keys::point_code(p, xyz + 3 * i); });
-  for (size_t i = 0; i < n; ++i) {
-    if (out.code[i] != kNoKey) continue;
-    const float* q = xyz + 3 * i;
-    if (std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2])) ++out.outside;
-    else ++out.invalid;
+  if (exec.backend == Backend::Vulkan) {
+    vulkan::point_codes(p, xyz, n, out.code.data());
+    for (size_t i = 0; i < n; ++i) {
+      if (out.code[i] != kNoKey) continue;
+      const float* q = xyz + 3 * i;
+      if (std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2])) ++out.outside;
+      else ++out.invalid;
+    }
+    return;
   }
+#endif
+  const int blocks = static_cast<int>((n + kPointBlock - 1) / kPointBlock);
+  if (blocks <= 1 || thread_count(exec) == 1) {
+    point_codes_block(p, xyz, 0, n, out.code.data(), &out.outside, &out.invalid);
+    return;
+  }
+  // Fixed blocks in the cached arena (kernels/grid_loop.hpp); per-block counts summed after.
+  std::vector<size_t> counts(2 * static_cast<size_t>(blocks), 0);
+  struct Job {
+    const OctreeKeyParams* p;
+    const float* xyz;
+    size_t n;
+    uint64_t* code;
+    size_t* counts;
+  } job{&p, xyz, n, out.code.data(), counts.data()};
+  detail::run_blocks(exec, blocks, [](void* ctx, int blk) {
+    const Job& j = *static_cast<const Job*>(ctx);
+    const size_t b = static_cast<size_t>(blk) * kPointBlock;
+    const size_t e = std::min(j.n, b + kPointBlock);
+    point_codes_block(*j.p, j.xyz, b, e, j.code, &j.counts[2 * blk], &j.counts[2 * blk + 1]);
+  }, &job);
+  for (int blk = 0; blk < blocks; ++blk) {
+    out.outside += counts[2 * blk];
+    out.invalid += counts[2 * blk + 1];
+  }
+}
+
+PointKeys point_keys(const Exec& exec, const OctreeGrid& grid, const float* xyz, size_t n) {
+  PointKeys out;
+  point_keys_into(exec, grid, xyz, n, out);
   return out;
 }
 

@@ -40,6 +40,12 @@ struct PointKeys {
 /// Keys of n points (xyz: 3 floats per point, metres, in the map frame) on exec's back-end.
 PointKeys point_keys(const Exec& exec, const OctreeGrid& grid, const float* xyz, size_t n);
 
+/// point_keys into a caller-owned `out` (its code vector is resized, not reallocated when a
+/// previous call had as many points), for insertion loops that run scan after scan. Same
+/// results; throws as point_keys does.
+void point_keys_into(const Exec& exec, const OctreeGrid& grid, const float* xyz, size_t n,
+                     PointKeys& out);
+
 /// Sensor rays: ray i goes from its origin to ends[3i..3i+2] (metres, map frame). origins holds
 /// 3 floats per ray, or is null and every ray starts at `origin`.
 struct Rays {

@@ -77,6 +77,50 @@ TEST(OctreeKeys, PointKeysMatchBruteForceVoxelization) {
   }
 }
 
+// point_keys runs a branch-free, vectorized form of the element function point_code (and of
+// its finite / outside tests): same code for every point, on every CPU back-end and thread
+// count, including cube faces, cell borders, -0, denormals, huge values, NaN and infinities;
+// counts equal those of a scalar loop over point_code; point_keys_into reuses its output.
+TEST(OctreeKeys, PointKeysEqualElementFunction) {
+  std::mt19937 rng(5);
+  const float specials[] = {0.0f, -0.0f, 1e-40f, -1e-40f, 3.2767f, -3.2768f, 3.2768f,
+                            -3.27681f, 1e30f, -1e30f, std::nanf(""), INFINITY, -INFINITY,
+                            0.05f, -0.05f, 0.15f, -0.15f, 1.0f, -1.0f};
+  for (const OctreeGrid grid : {OctreeGrid{0.05, 16}, OctreeGrid{0.0001, 16}, OctreeGrid{0.13, 3}}) {
+    const float side = static_cast<float>(grid.side());
+    std::uniform_real_distribution<float> u(-0.6f * side, 0.6f * side);
+    std::vector<float> xyz;
+    for (int i = 0; i < 70000; ++i)
+      xyz.push_back(i % 7 == 0 ? specials[rng() % (sizeof specials / sizeof specials[0])] : u(rng));
+    const size_t n = xyz.size() / 3;
+    const octree_keys::OctreeKeyParams p = make_key_params(grid);
+    size_t outside = 0, invalid = 0;
+    for (size_t i = 0; i < n; ++i) {
+      const float* q = &xyz[3 * i];
+      if (octree_keys::point_code(p, q) != kNoKey) continue;
+      if (std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2])) ++outside;
+      else ++invalid;
+    }
+    ASSERT_GT(outside, 0u);
+    ASSERT_GT(invalid, 0u);
+    PointKeys reused;
+    for (const Exec e : {Exec{Backend::Serial, 1}, Exec{Backend::Tbb, 1}, Exec{Backend::Tbb, 2},
+                         Exec{Backend::OpenMP, 2}}) {
+      SCOPED_TRACE(std::string(backend_name(e.backend)) + " " + std::to_string(e.threads));
+      const PointKeys k = point_keys(e, grid, xyz.data(), n);
+      point_keys_into(e, grid, xyz.data(), n, reused);
+      ASSERT_EQ(k.code.size(), n);
+      for (size_t i = 0; i < n; ++i)
+        ASSERT_EQ(k.code[i], octree_keys::point_code(p, &xyz[3 * i])) << "point " << i;
+      EXPECT_EQ(k.outside, outside);
+      EXPECT_EQ(k.invalid, invalid);
+      EXPECT_EQ(reused.code, k.code);
+      EXPECT_EQ(reused.outside, outside);
+      EXPECT_EQ(reused.invalid, invalid);
+    }
+  }
+}
+
 TEST(OctreeKeys, MortonRoundTripsAndOrdersChildrenLikeOctoMap) {
   std::mt19937 rng(3);
   for (int i = 0; i < 10000; ++i) {
