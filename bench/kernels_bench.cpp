@@ -19,6 +19,7 @@
 #include "host/vk/available.hpp"
 #include "kernels/mesh.hpp"
 #include "kernels/normals.hpp"
+#include "kernels/normals_compare.hpp"
 #include "kernels/planarity.hpp"
 #include "kernels/points.hpp"
 #if DUALMAP_HAVE_VULKAN
@@ -129,25 +130,27 @@ struct Kernel {
   const char* name;
   size_t read_bytes_per_point;  // what the memcpy reference copies
   std::function<std::vector<uint8_t>(const Exec&, const BenchScene&, bool)> run;  // bool: want bytes
-  bool float_output = false;    // Vulkan may differ from Serial by kGpuTol per float
+  bool float_output = false;    // Normals bytes: Vulkan compared by compare_normals
 };
 
-/// What the Vulkan kernels may differ from Serial by, per float (tests/normals_test.cpp).
-constexpr float kGpuTol = 1e-4f;
-
-/// Same outputs: bytes equal, or for float outputs on Vulkan every float within kGpuTol (NaN
-/// where Serial has NaN).
-bool same_result(const std::vector<uint8_t>& got, const std::vector<uint8_t>& ref, bool floats) {
+/// Same outputs: bytes equal, or for the normals kernels on Vulkan compare_normals with
+/// kGpuNormalTol (kernels/normals_compare.hpp: NaN where Serial has NaN, every float within
+/// the tolerance, grazing normals up to sign). Normals bytes are n (3 per point), then
+/// planarity (1 per point).
+bool same_result(const Scan& scan, const std::vector<uint8_t>& got,
+                 const std::vector<uint8_t>& ref, bool normals, NormalsAgreement* agreement) {
   if (got == ref) return true;
-  if (!floats || got.size() != ref.size() || got.size() % 4 != 0) return false;
-  for (size_t i = 0; i < got.size(); i += 4) {
-    float a, b;
-    std::memcpy(&a, &got[i], 4);
-    std::memcpy(&b, &ref[i], 4);
-    if (std::isnan(a) != std::isnan(b)) return false;
-    if (!std::isnan(a) && !(std::fabs(a - b) <= kGpuTol)) return false;
-  }
-  return true;
+  if (!normals || got.size() != ref.size() || got.size() != 16 * scan.size()) return false;
+  auto unpack = [&](const std::vector<uint8_t>& b) {
+    Normals n;
+    n.n.resize(3 * scan.size());
+    n.planarity.resize(scan.size());
+    std::memcpy(n.n.data(), b.data(), 12 * scan.size());
+    std::memcpy(n.planarity.data(), b.data() + 12 * scan.size(), 4 * scan.size());
+    return n;
+  };
+  *agreement = compare_normals(scan, unpack(ref), unpack(got), kGpuNormalTol);
+  return agreement->mismatch.empty();
 }
 
 template <class T>
@@ -240,9 +243,15 @@ void run_kernel(benchmark::State& state, const Kernel& k, Backend backend, int s
   // Check before timing: same bytes as Serial, and not a trivial result.
   const std::vector<uint8_t> ref = k.run(Exec{Backend::Serial, 1}, b, true);
   const std::vector<uint8_t> got = k.run(exec, b, true);
-  if (!same_result(got, ref, k.float_output && backend == Backend::Vulkan)) {
+  NormalsAgreement agreement;
+  const bool normals_on_gpu = k.float_output && backend == Backend::Vulkan;
+  if (!same_result(b.scan, got, ref, normals_on_gpu, &agreement)) {
     state.SkipWithError("result differs from the Serial back-end");
     return;
+  }
+  if (normals_on_gpu) {  // measured, for the tolerance in docs/kernels.md
+    state.counters["max_diff"] = agreement.max_diff;
+    state.counters["sign_free"] = static_cast<double>(agreement.sign_free);
   }
   if (b.mesh.triangle_count() < b.scan.size()) {
     state.SkipWithError("scene meshed badly");

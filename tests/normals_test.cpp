@@ -9,6 +9,7 @@
 #include "host/core/error.hpp"
 #include "kernel_scenes.hpp"
 #include "kernels/normals.hpp"
+#include "kernels/normals_compare.hpp"
 
 namespace dualmap {
 namespace {
@@ -166,25 +167,55 @@ TEST(Normals, BadInputThrows) {
 class NormalsBackends : public ::testing::TestWithParam<Backend> {};
 
 // Cross-back-end tolerance: the CPU back-ends run the same element function with
-// -ffp-contract=off, so they agree bit for bit (measured max |diff| = 0, asserted). A GPU
-// back-end (different sqrt/acos/cos rounding) is allowed kGpuTol per component.
-constexpr float kGpuTol = 1e-4f;
+// -ffp-contract=off, so they agree bit for bit (measured max |diff| = 0, asserted, and no sign
+// difference). The GPU back-end (different sqrt/acos/cos rounding) is allowed kGpuNormalTol per
+// component (kernels/normals_compare.hpp; measured maximum in docs/kernels.md), and normals
+// within grazing_bound(kGpuNormalTol) of perpendicular to the viewing ray are compared up to
+// sign (their orientation follows rounding).
+void expect_same(const Scan& scan, const Normals& a, const Normals& ref, Backend b) {
+  const bool gpu = b == Backend::Vulkan;
+  const NormalsAgreement ag = compare_normals(scan, ref, a, gpu ? kGpuNormalTol : 0.0f);
+  EXPECT_EQ(ag.mismatch, "");
+  if (!gpu) {
+    EXPECT_EQ(ag.max_diff, 0.0f);
+    EXPECT_EQ(ag.sign_free, 0u);
+  }
+  std::printf("  %s: max |diff| %.3g, %zu grazing normal(s) up to sign\n", backend_name(b),
+              ag.max_diff, ag.sign_free);
+}
 
-void expect_same(const Normals& a, const Normals& ref, Backend b) {
-  ASSERT_EQ(a.n.size(), ref.n.size());
-  ASSERT_EQ(a.planarity.size(), ref.planarity.size());
-  const float tol = b == Backend::Vulkan ? kGpuTol : 0.0f;
-  float max_diff = 0;
-  for (size_t i = 0; i < a.n.size(); ++i) {
-    ASSERT_EQ(std::isnan(a.n[i]), std::isnan(ref.n[i])) << "component " << i;
-    if (!std::isnan(a.n[i])) max_diff = std::max(max_diff, std::fabs(a.n[i] - ref.n[i]));
-  }
-  for (size_t i = 0; i < a.planarity.size(); ++i) {
-    ASSERT_EQ(std::isnan(a.planarity[i]), std::isnan(ref.planarity[i])) << "vertex " << i;
-    if (!std::isnan(a.planarity[i]))
-      max_diff = std::max(max_diff, std::fabs(a.planarity[i] - ref.planarity[i]));
-  }
-  EXPECT_LE(max_diff, tol);
+// compare_normals itself: a flipped normal passes only where it is grazing, a difference above
+// the tolerance and a NaN pattern difference fail.
+TEST(Normals, CompareUpToSignOnlyAtGrazingVertices) {
+  Scan s;
+  s.resize(1, 2);
+  const float xyz[6] = {1, 0, 0, 0, 2, 0};
+  s.xyz.assign(xyz, xyz + 6);
+  Normals ref;
+  const float tol = 1e-3f;
+  const float g = 0.5f * grazing_bound(tol);  // |cos_view| of vertex 0: grazing
+  ref.n = {-g, std::sqrt(1 - g * g), 0.0f, 0.0f, -1.0f, 0.0f};  // vertex 1 faces the sensor
+  ref.planarity = {0.1f, 0.2f};
+  Normals got = ref;
+  EXPECT_EQ(compare_normals(s, ref, got, 0.0f).mismatch, "");
+  for (int k = 0; k < 3; ++k) got.n[k] = -got.n[k];  // flip the grazing one: allowed
+  NormalsAgreement a = compare_normals(s, ref, got, tol);
+  EXPECT_EQ(a.mismatch, "");
+  EXPECT_EQ(a.sign_free, 1u);
+  EXPECT_NE(compare_normals(s, ref, got, 0.0f).mismatch, "");  // not at tolerance 0
+  got = ref;
+  for (int k = 3; k < 6; ++k) got.n[k] = -got.n[k];  // flip the facing one: a mismatch
+  EXPECT_NE(compare_normals(s, ref, got, tol).mismatch, "");
+  got = ref;
+  got.planarity[1] += 2 * tol;
+  EXPECT_NE(compare_normals(s, ref, got, tol).mismatch, "");
+  got = ref;
+  got.n[4] += 0.5f * tol;
+  a = compare_normals(s, ref, got, tol);
+  EXPECT_EQ(a.mismatch, "");
+  EXPECT_NEAR(a.max_diff, 0.5f * tol, 1e-7f);
+  got.n[3] = std::nanf("");
+  EXPECT_NE(compare_normals(s, ref, got, tol).mismatch, "");
 }
 
 TEST_P(NormalsBackends, EqualsSerialOnEveryScene) {
@@ -199,7 +230,8 @@ TEST_P(NormalsBackends, EqualsSerialOnEveryScene) {
       if (large && (p.window == 3 || p.window == 9)) continue;  // keep the suite fast
       const Normals ref = estimate_normals(Exec{Backend::Serial, 1}, scan, mesh, p);
       for (int threads : {1, 2})
-        expect_same(estimate_normals(Exec{GetParam(), threads}, scan, mesh, p), ref, GetParam());
+        expect_same(scan, estimate_normals(Exec{GetParam(), threads}, scan, mesh, p), ref,
+                    GetParam());
     }
   }
 }

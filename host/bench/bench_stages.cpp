@@ -11,6 +11,7 @@
 #include "host/sim/ray_scene.hpp"
 #include "host/sim/scanner.hpp"
 #include "host/sim/scene_json.hpp"
+#include "kernels/normals_compare.hpp"
 #include "kernels/octree_keys.hpp"
 #include "kernels/planarity.hpp"
 #include "kernels/points.hpp"
@@ -66,7 +67,7 @@ BenchInput make_bench_input(const ScanSize& size) {
   return in;
 }
 
-float float_tolerance(Backend b) { return b == Backend::Vulkan ? 1e-4f : 0.0f; }
+float float_tolerance(Backend b) { return b == Backend::Vulkan ? kGpuNormalTol : 0.0f; }
 
 std::string compare_outputs(const StageOutput& ref, const StageOutput& got, float tol) {
   if (ref.floats.size() != got.floats.size() || ref.ints.size() != got.ints.size())
@@ -123,6 +124,25 @@ StageOutput run_normals(const Exec& e, const BenchInput& in, NormalMethod method
   return {{std::move(n.n), std::move(n.planarity)}, {}};
 }
 
+/// The normals stages' check: compare_normals (grazing normals up to sign), with the measured
+/// max |diff| and the number of sign-free vertices as the note.
+std::string check_normals(const BenchInput& in, const StageOutput& ref, const StageOutput& got,
+                          float tol, std::string& note) {
+  if (ref.floats.size() != 2 || got.floats.size() != 2) return "different number of outputs";
+  Normals a, b;
+  a.n = ref.floats[0];
+  a.planarity = ref.floats[1];
+  b.n = got.floats[0];
+  b.planarity = got.floats[1];
+  const NormalsAgreement ag = compare_normals(in.scan, a, b, tol);
+  char buf[120];
+  std::snprintf(buf, sizeof buf, "max |diff| %.3g", ag.max_diff);
+  note = buf;
+  if (ag.sign_free > 0)
+    note += ", " + std::to_string(ag.sign_free) + " grazing normal(s) up to sign";
+  return ag.mismatch;
+}
+
 StageOutput run_planarity(const Exec& e, const BenchInput& in) {
   return {{}, {as_ints(label_by_adjacent_planes(e, in.scan, in.mesh, in.normals, in.truth.label,
                                                 in.truth.planes))}};
@@ -158,19 +178,21 @@ StageOutput run_map_insertion(const Exec& e, const BenchInput& in) {
 
 const std::vector<StageDef>& bench_stages() {
   static const std::vector<StageDef> stages = {
-      {"points", true, true, &run_points},
-      {"mesh", true, true, &run_mesh},
+      {"points", true, true, &run_points, {}},
+      {"mesh", true, true, &run_mesh, {}},
       {"normals triangle", true, true,
-       [](const Exec& e, const BenchInput& in) { return run_normals(e, in, NormalMethod::Triangle); }},
+       [](const Exec& e, const BenchInput& in) { return run_normals(e, in, NormalMethod::Triangle); },
+       &check_normals},
       {"normals pca", true, true,
-       [](const Exec& e, const BenchInput& in) { return run_normals(e, in, NormalMethod::Pca); }},
-      {"planarity", true, true, &run_planarity},
-      {"octree keys", true, true, &run_octree_keys},
+       [](const Exec& e, const BenchInput& in) { return run_normals(e, in, NormalMethod::Pca); },
+       &check_normals},
+      {"planarity", true, true, &run_planarity, {}},
+      {"octree keys", true, true, &run_octree_keys, {}},
       {"segment cupec", false, true,
-       [](const Exec& e, const BenchInput& in) { return run_segment(e, in, "cupec"); }},
+       [](const Exec& e, const BenchInput& in) { return run_segment(e, in, "cupec"); }, {}},
       {"segment przybylski", false, true,
-       [](const Exec& e, const BenchInput& in) { return run_segment(e, in, "przybylski"); }},
-      {"map insertion", false, true, &run_map_insertion},
+       [](const Exec& e, const BenchInput& in) { return run_segment(e, in, "przybylski"); }, {}},
+      {"map insertion", false, true, &run_map_insertion, {}},
   };
   return stages;
 }

@@ -55,8 +55,10 @@ struct StageOutput {
 std::string compare_outputs(const StageOutput& ref, const StageOutput& got, float tol);
 
 /// The tolerance compare_outputs uses for floats from back-end b: 0 for the CPU back-ends (the
-/// same element functions with -ffp-contract=off agree bit for bit), 1e-4 for Vulkan (GPU
-/// sqrt / division rounding; the tolerance of the kernels' own tests).
+/// same element functions with -ffp-contract=off agree bit for bit), kGpuNormalTol for
+/// Vulkan (GPU sqrt / division / acos / cos rounding; the tolerance of the kernels' own tests,
+/// docs/kernels.md). The normals stages compare grazing normals up to sign
+/// (kernels/normals_compare.hpp).
 float float_tolerance(Backend b);
 
 struct StageDef {
@@ -64,6 +66,11 @@ struct StageDef {
   bool kernel = true;   ///< a kernel (--kernels runs only these), else a pipeline stage
   bool on_vulkan = true;  ///< has a Vulkan implementation (else not run on Backend::Vulkan)
   std::function<StageOutput(const Exec&, const BenchInput&)> run;
+  /// How this stage's output is checked against serial's: empty = compare_outputs. Returns ""
+  /// or the first difference, and a note for the table (measured max |diff| and the like).
+  std::function<std::string(const BenchInput&, const StageOutput& ref, const StageOutput& got,
+                            float tol, std::string& note)>
+      compare;
 };
 
 /// The stages in table order: kernels points, mesh, normals triangle, normals pca, planarity,

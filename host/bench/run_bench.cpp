@@ -106,7 +106,9 @@ BenchReport run_bench(const BenchConfig& config) {
             reference = std::move(out);
             r.note = "reference";
           } else {
-            r.mismatch = compare_outputs(reference, out, float_tolerance(backends[k]));
+            const float tol = float_tolerance(backends[k]);
+            r.mismatch = stage.compare ? stage.compare(input, reference, out, tol, r.note)
+                                       : compare_outputs(reference, out, tol);
           }
         } catch (const std::exception& e) {
           r.mismatch = std::string("failed: ") + e.what();
@@ -147,7 +149,8 @@ std::string format_table(const BenchReport& rep) {
     const std::string check = !r.mismatch.empty() ? "MISMATCH: " + r.mismatch
                               : !r.ran             ? "-- " + r.note
                               : r.note == "reference" ? "reference"
-                                                      : "same as serial";
+                              : r.note.empty()        ? "same as serial"
+                                                      : "same as serial (" + r.note + ")";
     if (r.ran)
       std::snprintf(line, sizeof line, "%-10s %-19s %-7s %11.2f %9.2f %9.2fx  %s\n", r.size.c_str(),
                     r.stage.c_str(), r.backend.c_str(), r.median_ms, r.mpts_per_s, r.vs_serial,
