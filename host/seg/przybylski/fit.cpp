@@ -69,14 +69,9 @@ SegmentFit fit_one(const Scan& scan, const uint32_t* pts, size_t n, const Eigen:
     for (size_t j = 0; j < n; ++j)
       sum_abs += std::fabs(pf.plane.signed_distance(point_d(scan, pts[j])));
     fit.mean_distance = sum_abs / static_cast<double>(first.count);
+    const double limit =
+        std::max<double>(params.outlier_min, params.outlier_factor * fit.mean_distance);
     // Points farther than the limit leave the segment ("lie on a different surface", §3).
-    // The limit is capped at sigma_p (grow_distance, the secondary growth's bound): a point
-    // farther than sigma_p from the plane is not on it by the user's own tolerance, and without
-    // the cap heavy-tailed segments (mixed pixels) kept points up to 2.5 mean distances away
-    // and fitted with RMS > sigma_p (`build/stress --seed-base 425 --scans 1`: 17.5 mm > 15 mm).
-    const double limit = std::min<double>(
-        params.grow_distance,
-        std::max<double>(params.outlier_min, params.outlier_factor * fit.mean_distance));
     for (size_t j = 0; j < n; ++j)
       if (std::fabs(pf.plane.signed_distance(point_d(scan, pts[j]))) > limit) label[pts[j]] = 0;
   }
@@ -89,6 +84,7 @@ SegmentFit fit_one(const Scan& scan, const uint32_t* pts, size_t n, const Eigen:
   fit.ok = f.ok;
   if (!f.ok) return fit;
   fit.plane = f.plane;
+  fit.rms = f.rms;
   fit.width = in_plane_width(second);
   const double dhat = f.plane.signed_distance(ref + second.centroid());
   double dev = 0.0;
@@ -131,8 +127,12 @@ std::vector<Plane> accept_segments(std::vector<int32_t>& label,
     // §3 acceptance: more than min_points points, and D of eq. (1) below D_max.
     // Added to §3: a segment narrower than min_width (points strung along one scan line, whose
     // "plane" is the sweep plane of the scanner) is no plane of the scene.
+    // Added to §3 as well: a segment whose kept points fit their plane with an RMS above
+    // sigma_p (grow_distance, the secondary growth's bound) is no plane at the user's
+    // tolerance. Eq. (1)'s mean |deviation| lets heavy-tailed sets through (mixed pixels: the
+    // 1000-scan stress run's seed 425 kept a segment with D < 8 mm but RMS 17.5 mm > 15 mm).
     if (f.ok && f.size > params.min_points && f.deviation < params.d_max &&
-        f.width >= params.min_width) {
+        f.width >= params.min_width && f.rms <= params.grow_distance) {
       planes.push_back(f.plane);
       remap[k + 1] = static_cast<int32_t>(planes.size());
     }

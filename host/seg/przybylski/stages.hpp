@@ -33,6 +33,7 @@ struct SegmentFit {
   int size = 0;                ///< points kept after the outlier removal
   double mean_distance = 0.0;  ///< mean |d_i| of the first fit, metres
   double deviation = 0.0;      ///< D of eq. (1) over the kept points, metres
+  double rms = 0.0;            ///< RMS distance of the kept points to the plane, metres
   double width = 0.0;          ///< std dev along the second principal axis, metres
   bool ok = false;             ///< false when the fit is degenerate (too few / collinear points)
 };
