@@ -15,6 +15,7 @@
 #include "host/sim/ray_scene.hpp"
 #include "host/stress/stress.hpp"
 #include "host/vk/available.hpp"
+#include "kernels/normals_compare.hpp"
 
 namespace dualmap::stress {
 
@@ -103,41 +104,32 @@ void check_segmentation(const StressCase& c, const Scan& scan, const Segmentatio
 }
 
 /// Vulkan's PCA normals differ from the CPU's by GLSL sqrt/acos/cos rounding, amplified where
-/// eigenvalues are nearly equal: docs/vulkan.md measured 1.2e-5 and tests 1e-4; the stress
-/// scenes reach 1.3e-4 (seed 15), so the bound here is 1e-3 and the largest difference is
-/// reported. The NaN pattern must be the same; CPU back-ends must be bit-identical; labels,
-/// planes and maps must be identical on every back-end.
+/// eigenvalues are nearly equal: kernels/normals_compare.hpp states kGpuNormalTol = 5e-4 for the
+/// bench scans (1.64e-4 measured); the stress scenes reach 1.3e-4 (seed 15), and the bound here
+/// is 1e-3, the largest difference reported. Normals nearly perpendicular to their view ray may
+/// flip orientation (compare_normals' grazing rule; the 1000-scan run's seed 572). The NaN
+/// pattern must be the same; CPU back-ends must be bit-identical; labels, planes and maps must be
+/// identical on every back-end.
 constexpr float kVulkanNormalTol = 1e-3f;
 
-/// Empty when the normals match, else what differs.
-std::string normals_mismatch(const std::vector<float>& a, const std::vector<float>& b, float tol,
+/// Empty when the normals match, else what differs (tol 0: bit-identical).
+std::string normals_mismatch(const Scan& scan, const Normals& ref, const Normals& got, float tol,
                              double& max_diff) {
-  if (tol == 0.0f) return same_bits(a, b) ? "" : "normals (not bit-identical)";
-  if (a.size() != b.size()) return "normals (count)";
-  size_t nan_diff = 0, over = 0;
-  float worst = 0.0f;
-  for (size_t i = 0; i < a.size(); ++i) {
-    if (std::isnan(a[i]) != std::isnan(b[i])) {
-      ++nan_diff;
-    } else if (!std::isnan(a[i])) {
-      worst = std::max(worst, std::abs(a[i] - b[i]));
-      over += !(std::abs(a[i] - b[i]) <= tol);
-    }
-  }
-  max_diff = std::max(max_diff, static_cast<double>(worst));
-  if (nan_diff == 0 && over == 0) return "";
-  return "normals (" + std::to_string(nan_diff) + " NaN-pattern differences, " + std::to_string(over) +
-         " components beyond " + std::to_string(tol) + ", max diff " + std::to_string(worst) + ")";
+  if (tol == 0.0f) return same_bits(ref.n, got.n) ? "" : "normals (not bit-identical)";
+  const NormalsAgreement a = compare_normals(scan, ref, got, tol);
+  max_diff = std::max(max_diff, static_cast<double>(a.max_diff));
+  return a.mismatch.empty() ? "" : "normals (" + a.mismatch + ")";
 }
 
-void compare(const BackendOutput& ref, const BackendOutput& o, Backend backend, CaseResult& res) {
+void compare(const Scan& scan, const BackendOutput& ref, const BackendOutput& o, Backend backend,
+             CaseResult& res) {
   const char* name = backend_name(backend);
   auto differ = [&](const std::string& what) {
     res.failures.push_back(std::string(name) + " differs from the reference back-end: " + what);
   };
   if (!same_bits(ref.mesh.tri, o.mesh.tri) || !same_bits(ref.mesh.nbr, o.mesh.nbr)) differ("mesh");
   const float tol = backend == Backend::Vulkan ? kVulkanNormalTol : 0.0f;
-  if (const std::string d = normals_mismatch(ref.normals.n, o.normals.n, tol, res.vulkan_normal_diff); !d.empty()) differ(d);
+  if (const std::string d = normals_mismatch(scan, ref.normals, o.normals, tol, res.vulkan_normal_diff); !d.empty()) differ(d);
   for (int m = 0; m < 2; ++m) {
     if (ref.seg[m].label != o.seg[m].label) differ(std::string(kMethods[m]) + " labels");
     else if (!same_planes(ref.seg[m].planes, o.seg[m].planes)) differ(std::string(kMethods[m]) + " planes");
@@ -191,7 +183,7 @@ CaseResult run_case(const StressCase& c, const std::vector<Backend>& backends, i
     }
     if (!outs.empty()) {
       for (int m = 0; m < 2; ++m) check_segmentation(c, scan, outs[0].seg[m], kMethods[m], res);
-      for (size_t b = 1; b < outs.size(); ++b) compare(outs[0], outs[b], backends[b], res);
+      for (size_t b = 1; b < outs.size(); ++b) compare(scan, outs[0], outs[b], backends[b], res);
       SegCompParams sp;
       sp.min_size = kSegCompMinSize;
       for (int m = 0; m < 2; ++m) {
