@@ -29,9 +29,10 @@ TEST(Stress, TwentyRandomScansKeepEveryInvariantOnEveryBackend) {
 }
 
 /// Failures the 1000-scan run found, replayed on every back-end: seed 425 (Przybylski kept
-/// mixed-pixel outliers up to 2.5 mean distances: RMS 17.5 mm > sigma_p 15 mm).
+/// a mixed-pixel segment with RMS 17.5 mm > sigma_p 15 mm) and seed 572 (Vulkan PCA normals:
+/// the orientation of a normal nearly perpendicular to its view ray).
 TEST(Stress, CasesTheLongRunFoundStayFixed) {
-  for (const uint64_t seed : {425u}) {
+  for (const uint64_t seed : {425u, 572u}) {
     const CaseResult r = run_case(case_for_seed(seed), stress_backends({}), 2, kCorrectFloor);
     EXPECT_TRUE(r.failures.empty()) << "seed " << seed << ": " << r.failures.front();
   }
