@@ -36,3 +36,10 @@ endif()
 # `cmake --build B --target dualmap_suite`: only what ctest runs (the test executables and
 # build/dualmap for the CLI tests), without benchmarks or build/stress (the sanitizer build).
 add_custom_target(dualmap_suite DEPENDS dualmap ${DUALMAP_TEST_TARGETS})
+# gcc 12 at -O1 with -fsanitize=address,undefined warns "may be used uninitialized" inside
+# libstdc++'s <regex> (std::function in _NFA states; a known false positive of the
+# sanitizer instrumentation), which -Werror turns into an error. Only this file uses <regex>.
+if(DUALMAP_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND TARGET test_przybylski_cli)
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/przybylski_cli_test.cpp
+                              PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+endif()

@@ -40,6 +40,7 @@ measure() {  # name list jobs backend
     "$1" "$n" "$3" "$4" "$wall" "$(python3 -c "print($n/$wall)")" "$cpu" "$pct" \
     "$(python3 -c "print(1000*$cpu/$n)")" "$rss" "$before" "$after"
   echo "$wall" >"$work/$1.wall"
+  echo "$cpu" >"$work/$1.cpu"
   echo "$rss" >"$work/$1.rss"
 }
 echo "dualmap batch benchmark: $scans scans of 181x361, method $method, $(nproc) cores, $(date -u)"
@@ -56,6 +57,14 @@ r = lambda k: float(open(f"{w}/{k}").read())
 base = r('j1_tbb.wall')
 print(f"throughput -j 2 (shared TBB arena) / -j 1: {base / r('j2_tbb.wall'):.2f}x  (bar >= 1.7x on 2 cores)")
 print(f"throughput -j 2 (serial kernels)   / -j 1: {base / r('j2_serial.wall'):.2f}x")
+# What -j 2 can reach at best: 2 cores over the cores -j 1 already keeps busy (its kernels'
+# TBB loops run in parallel), times how much CPU a scan costs at -j 1 vs at -j 2.
+for k in ('j2_tbb', 'j2_serial'):
+    share1 = r('j1_tbb.cpu') / base
+    bound = 2.0 / share1 * r('j1_tbb.cpu') / r(f'{k}.cpu')
+    used = r(f'{k}.cpu') / r(f'{k}.wall')
+    print(f"{k}: -j 1 uses {share1:.2f} cores, -j 2 {used:.2f} of 2; CPU/scan -j 1 / -j 2 "
+          f"{r('j1_tbb.cpu') / r(f'{k}.cpu'):.3f}; bound on 2 fully used cores {bound:.2f}x")
 print(f"peak RSS {n} / {m} scans, -j 2 tbb:    {r('j2_tbb.rss') / r('j2_tbb_small.rss'):.2f}  (flat = ~1.0)")
 print(f"peak RSS {n} / {m} scans, -j 2 serial: {r('j2_serial.rss') / r('j2_serial_small.rss'):.2f}")
 PY

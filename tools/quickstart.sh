@@ -1,22 +1,30 @@
 #!/usr/bin/env bash
 # The README's quick start. Installs missing Debian packages, configures and builds into build/,
-# then either runs the main job on the built-in default scene (default) or the test suite (--test).
+# then either runs the main job on the built-in default scene (default) or the test suites.
 #   bash tools/quickstart.sh          -> build/dualmap, dual map of the simulated office in out/
-#   bash tools/quickstart.sh --test   -> the whole ctest suite
-# Hardening runs (docs/hardening.md), each in its own build folder; .ci/run runs all three:
-#   bash tools/quickstart.sh --sanitize  -> build-asan/: the whole suite under ASan + UBSan (gcc)
+#   bash tools/quickstart.sh --test   -> the whole ctest suite (build/), then the same suite
+#                                        under ASan + UBSan (build-asan/); .ci/run runs this
+#   bash tools/quickstart.sh --test --no-sanitize   -> the normal suite only
+# Hardening runs (docs/hardening.md), each in its own build folder:
+#   bash tools/quickstart.sh --sanitize  -> build-asan/: only the suite under ASan + UBSan (gcc)
 #   bash tools/quickstart.sh --tsan      -> build-tsan/: the OpenMP kernel tests under TSan (clang)
-#   bash tools/quickstart.sh --test --sanitize --tsan   -> all three, in that order
 set -euo pipefail
 cd "$(dirname "$0")/.."
-modes=("$@")
-((${#modes[@]})) || modes=(run)
-for m in "${modes[@]}"; do
+modes=()
+sanitize_after_test=1
+for m in "$@"; do
   case "$m" in
-    run | --test | --sanitize | --tsan) ;;
-    *) echo "usage: $0 [--test] [--sanitize] [--tsan]" >&2; exit 2 ;;
+    --test | --sanitize | --tsan) modes+=("$m") ;;
+    --no-sanitize) sanitize_after_test=0 ;;
+    *) echo "usage: $0 [--test [--no-sanitize]] [--sanitize] [--tsan]" >&2; exit 2 ;;
   esac
 done
+((${#modes[@]})) || modes=(run)
+# --test also runs the ASan + UBSan suite (unless --no-sanitize, or --sanitize is given anyway).
+if ((sanitize_after_test)) && [[ " ${modes[*]} " == *" --test "* ]] &&
+  [[ " ${modes[*]} " != *" --sanitize "* ]]; then
+  modes+=(--sanitize)
+fi
 bash tools/setup.sh
 jobs=$(nproc 2>/dev/null || echo 2)
 export MESA_SHADER_CACHE_DISABLE=true
@@ -42,11 +50,17 @@ for m in "${modes[@]}"; do
       ctest --test-dir build --output-on-failure -j "$jobs" --timeout 900
       ;;
     --sanitize)
-      # gcc's AddressSanitizer + UndefinedBehaviorSanitizer on every target (DUALMAP_SANITIZE);
-      # any report fails its test (halt_on_error, -fno-sanitize-recover=undefined).
-      cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Release -DDUALMAP_SANITIZE=ON \
-        -DDUALMAP_BUILD_BENCH=OFF
-      cmake --build build-asan -j "$jobs"
+      # gcc's AddressSanitizer + UndefinedBehaviorSanitizer (DUALMAP_SANITIZE), -O1 -g1 (line
+      # tables for the reports; NDEBUG as in Release), only what ctest runs (target
+      # dualmap_suite: no benchmarks, no build/stress, no fuzz targets). Any report fails its
+      # test (halt_on_error, -fno-sanitize-recover=undefined). DUALMAP_TEST_REDUCED=1 gives the
+      # few tests that are slow under ASan a documented smaller size (docs/hardening.md).
+      cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+        -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
+        -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
+        -DDUALMAP_SANITIZE=ON -DDUALMAP_BUILD_BENCH=OFF
+      cmake --build build-asan -j "$jobs" --target dualmap_suite
+      DUALMAP_TEST_REDUCED=1 \
       ASAN_OPTIONS=halt_on_error=1:detect_leaks=1 \
       LSAN_OPTIONS=suppressions=$PWD/tools/sanitizer/lsan.supp \
       UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
