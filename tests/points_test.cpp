@@ -189,7 +189,10 @@ TEST_P(PointsBackends, EqualsSerialOnEveryScene) {
       const std::vector<float> xyz = points_from_ranges(Exec{GetParam(), threads}, s);
       ASSERT_EQ(xyz.size(), ref.size());
       // Bit-identical (NaN patterns included): same element function, -ffp-contract=off.
-      EXPECT_EQ(0, std::memcmp(xyz.data(), ref.data(), xyz.size() * sizeof(float)));
+      // (memcmp of an empty scan's null data() is undefined behaviour: UBSan, docs/hardening.md)
+      if (!xyz.empty()) {
+        EXPECT_EQ(0, std::memcmp(xyz.data(), ref.data(), xyz.size() * sizeof(float)));
+      }
     }
   }
 }

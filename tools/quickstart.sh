@@ -53,14 +53,13 @@ for m in "${modes[@]}"; do
       # gcc's AddressSanitizer + UndefinedBehaviorSanitizer (DUALMAP_SANITIZE), -O1 -g1 (line
       # tables for the reports; NDEBUG as in Release), only what ctest runs (target
       # dualmap_suite: no benchmarks, no build/stress, no fuzz targets). Any report fails its
-      # test (halt_on_error, -fno-sanitize-recover=undefined). DUALMAP_TEST_REDUCED=1 gives the
-      # few tests that are slow under ASan a documented smaller size (docs/hardening.md).
+      # test (halt_on_error, -fno-sanitize-recover=undefined). Every test runs at full size
+      # (the slowest under ASan, test_stress, takes ~1 min; docs/hardening.md).
       cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
         -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
         -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
         -DDUALMAP_SANITIZE=ON -DDUALMAP_BUILD_BENCH=OFF
       cmake --build build-asan -j "$jobs" --target dualmap_suite
-      DUALMAP_TEST_REDUCED=1 \
       ASAN_OPTIONS=halt_on_error=1:detect_leaks=1 \
       LSAN_OPTIONS=suppressions=$PWD/tools/sanitizer/lsan.supp \
       UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
