@@ -17,13 +17,32 @@ struct CutRoles {
   int32_t f, fp, ci;  ///< segment F, segment F', component index of G_i in s.comp
   const Plane& sep;   ///< the separation plane of F and F' (eqs. 4-5)
 
-  CutRole role(int v) const {
+  CutRole compute_role(int v) const {
     if (s.seg[v] == f) return kF;
     if (s.in_g.contains(v)) return s.comp.get(v, -1) == ci ? kGi : kOther;
     return s.seg[v] == fp ? kF2 : kOther;
   }
+  bool compute_side(int v) const { return s.distance(sep, v) >= 0.0; }
+  /// The role of v: from s.role_cache where cut_component filled it (the same value, read in
+  /// one load), else computed.
+  CutRole role(int v) const {
+    const uint8_t c = s.role_cache[v];
+    return c != State::kNoCachedRole ? static_cast<CutRole>(c & 3) : compute_role(v);
+  }
   /// Which side of the separation plane vertex v lies on.
-  bool side(int v) const { return s.distance(sep, v) >= 0.0; }
+  bool side(int v) const {
+    const uint8_t c = s.role_cache[v];
+    return c != State::kNoCachedRole ? (c >> 2 & 1) != 0 : compute_side(v);
+  }
+  /// Caches role and side of the vertices in `vertices` (cleared by uncache; the cache is
+  /// valid while s.seg, s.in_g and s.comp do not change).
+  void cache(const std::vector<int32_t>& vertices) const {
+    for (int32_t v : vertices)
+      s.role_cache[v] = static_cast<uint8_t>(compute_role(v) | (compute_side(v) ? 4 : 0));
+  }
+  void uncache(const std::vector<int32_t>& vertices) const {
+    for (int32_t v : vertices) s.role_cache[v] = State::kNoCachedRole;
+  }
   /// Cut cost of edge (a, b): 0 when the separation plane separates its ends, else 1.
   int cost(int a, int b) const { return side(a) != side(b) ? 0 : 1; }
 };

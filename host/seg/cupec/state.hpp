@@ -45,19 +45,37 @@ class StampSet {
   uint32_t epoch_ = 1;
 };
 
-/// A map index -> T over [0, n) that clears in O(1) (unset entries read as `fallback`).
+/// A map index -> T over [0, n) that clears in O(1) (unset entries read as `fallback`). Each
+/// entry keeps its stamp next to its value, so a lookup reads one cache line.
 template <class T>
 class StampMap {
  public:
-  void resize(size_t n) { keys_.resize(n); value_.resize(n); }  // values: read only when set
-  void clear() { keys_.clear(); }
-  bool has(size_t i) const { return keys_.contains(i); }
-  T get(size_t i, T fallback) const { return keys_.contains(i) ? value_[i] : fallback; }
-  void set(size_t i, T v) { keys_.insert(i); value_[i] = v; }
+  /// Makes the map hold indices [0, n), empty; keeps the memory when n is unchanged.
+  void resize(size_t n) {
+    if (entry_.size() == n) return clear();
+    entry_.assign(n, Entry{0u, T{}});
+    epoch_ = 1;
+  }
+  void clear() {
+    if (++epoch_ == 0) {  // wrapped: really clear once every 2^32 uses
+      for (Entry& e : entry_) e.stamp = 0;
+      epoch_ = 1;
+    }
+  }
+  bool has(size_t i) const { return entry_[i].stamp == epoch_; }
+  T get(size_t i, T fallback) const {
+    const Entry& e = entry_[i];
+    return e.stamp == epoch_ ? e.value : fallback;
+  }
+  void set(size_t i, T v) { entry_[i] = Entry{epoch_, v}; }
 
  private:
-  StampSet keys_;
-  std::vector<T> value_;
+  struct Entry {
+    uint32_t stamp;
+    T value;
+  };
+  std::vector<Entry> entry_;
+  uint32_t epoch_ = 1;
 };
 
 /// Everything the stages share. Vertex v is grid point v = r * cols + c.
@@ -93,6 +111,11 @@ struct State {
   std::vector<uint8_t> cut_mask;  ///< per vertex: bit k = edge (v, v + delta[k]) is cut, k < 3
   std::vector<uint8_t> he_seen;   ///< per vertex: bit k = boundary half-edge (v, k) traced
   std::vector<int8_t> flow;       ///< min_cut: flow on directed edge (v, k) at 6 v + k, else 0
+  /// cut_component: per vertex next to G_i, its CutRole (bits 0-1) and separation-plane side
+  /// (bit 2), filled for the vertices in cut_touched and reset to kNoCachedRole after the cut.
+  std::vector<uint8_t> role_cache;
+  std::vector<int32_t> cut_touched;  ///< cut_component: G_i and its neighbours
+  static constexpr uint8_t kNoCachedRole = 0xFF;
 
   Eigen::Vector3d point(int v) const {
     return {xyz[3 * v], xyz[3 * v + 1], xyz[3 * v + 2]};

@@ -128,7 +128,7 @@ CutKind cut_component(State& s, int32_t f, int32_t fp, int32_t ci, const std::ve
   std::vector<int32_t>& runs = s.runs;    // connecting runs: (start, length) into cycle
   cycle.clear();
   runs.clear();
-  std::vector<int32_t>& touched = s.list_e;
+  std::vector<int32_t>& touched = s.cut_touched;  // min_cut_component uses the list_* scratch
   touched.clear();
   s.visited.clear();
   for (int32_t g : gi) {
@@ -139,6 +139,14 @@ CutKind cut_component(State& s, int32_t f, int32_t fp, int32_t ci, const std::ve
     consider(g);
     s.for_each_neighbour(g, [&](int u, int) { consider(u); });
   }
+  // Roles and sides of G_i and its neighbours, read many times below, looked up once each
+  // (s.seg, s.in_g and s.comp stay fixed until the vertices are moved at the end).
+  cut.cache(touched);
+  struct Uncache {
+    const Cut& cut;
+    const std::vector<int32_t>& v;
+    ~Uncache() { cut.uncache(v); }
+  } uncache{cut, touched};
   auto edge_class = [&](int v, int k) {  // 0 open, 1 F-F, 2 F''-F''
     const CutRole a = cut.role(v), b = cut.role(v + s.delta[k]);
     if (a == b && a == kF) return 1;
@@ -330,6 +338,7 @@ CutKind cut_component(State& s, int32_t f, int32_t fp, int32_t ci, const std::ve
     return CutKind::MinCut;
   }
   // Alg. 2 line 20: these leave F' for F; the rest of G_i stays in F'.
+  cut.uncache(touched);
   for (int32_t v : q) s.seg[v] = f;
   moved.insert(moved.end(), q.begin(), q.end());
   return kind;
