@@ -53,16 +53,19 @@ int connect_components(State& s, int32_t fp, const std::vector<int32_t>& g) {
   const size_t budget = 8 * g.size() + 256;
   for (size_t head = 0; head < q.size() && running > 1 && head < budget; ++head) {
     const int v = q[head];
-    int32_t rv = find_root(uf, s.comp.get(v, 0));
+    const int32_t label_v = s.comp.get(v, 0);
+    int32_t rv = find_root(uf, label_v);
     s.for_each_neighbour(v, [&](int u, int) {
       if (!in_f2(u)) return;
-      if (!s.comp.has(u)) {
+      const int32_t label_u = s.comp.get(u, -1);
+      if (label_u < 0) {
         s.comp.set(u, rv);
         ++pending[rv];
         q.push_back(u);
         return;
       }
-      const int32_t ru = find_root(uf, s.comp.get(u, 0));
+      if (label_u == label_v || label_u == rv) return;  // same wave, no find needed
+      const int32_t ru = find_root(uf, label_u);
       if (ru == rv) return;
       // Two waves meet: one component. Both were running (a finished wave has no vertex left
       // to meet with); the union runs on as one.
@@ -94,30 +97,27 @@ int connect_components(State& s, int32_t fp, const std::vector<int32_t>& g) {
   // These links contain a minimum spanning tree of the complete shortest-path graph (the
   // Voronoi-dual argument of Mehlhorn's Steiner-tree approximation), so Kruskal on them gives
   // Alg. 3 line 4.
-  s.comp.clear();
-  s.dist.clear();
-  s.parent.clear();
+  StampMap<State::Reach>& reach = s.reach;  // owner component, distance, BFS parent
+  reach.clear();
   q.clear();
   for (size_t i = 0; i < seeds.size(); ++i) {
-    s.comp.set(seeds[i], seed_comp[i]);
-    s.dist.set(seeds[i], 0);
-    s.parent.set(seeds[i], -1);
+    reach.set(seeds[i], {seed_comp[i], 0, -1});
     q.push_back(seeds[i]);
   }
   s.links.clear();
+  constexpr State::Reach kUnreached{-1, 0, -1};
   for (size_t head = 0; head < q.size(); ++head) {
     const int v = q[head];
-    const int32_t cv = s.comp.get(v, -1), dv = s.dist.get(v, 0);
+    const State::Reach rv_at = reach.get(v, kUnreached);
+    const int32_t cv = rv_at.comp, dv = rv_at.dist;
     s.for_each_neighbour(v, [&](int u, int) {
-      if (s.comp.has(u)) {
-        const int32_t cu = s.comp.get(u, -1);
-        if (cu != cv && v < u) s.links.push_back({dv + 1 + s.dist.get(u, 0), v, u});
+      if (reach.has(u)) {
+        const State::Reach ru_at = reach.get(u, kUnreached);
+        if (ru_at.comp != cv && v < u) s.links.push_back({dv + 1 + ru_at.dist, v, u});
         return;
       }
       if (!s.in_g.contains(u)) return;  // paths run through G only
-      s.comp.set(u, cv);
-      s.dist.set(u, dv + 1);
-      s.parent.set(u, v);
+      reach.set(u, {cv, dv + 1, v});
       q.push_back(u);
     });
   }
@@ -128,12 +128,13 @@ int connect_components(State& s, int32_t fp, const std::vector<int32_t>& g) {
   for (int i = 0; i < k_count; ++i) uf[i] = i;
   int joined = 0;
   for (const State::Link& e : s.links) {
-    const int32_t ra = find_root(uf, s.comp.get(e.a, 0)), rb = find_root(uf, s.comp.get(e.b, 0));
+    const int32_t ra = find_root(uf, reach.get(e.a, kUnreached).comp),
+                  rb = find_root(uf, reach.get(e.b, kUnreached).comp);
     if (ra == rb) continue;
     uf[ra] = rb;
     // Alg. 3 lines 5-7: add the path of this tree edge to F'' (its G vertices leave G).
     for (int32_t end : {e.a, e.b})
-      for (int32_t v = end; v >= 0; v = s.parent.get(v, -1)) s.in_g.erase(v);
+      for (int32_t v = end; v >= 0; v = reach.get(v, kUnreached).parent) s.in_g.erase(v);
     if (++joined == k_count - 1) break;
   }
   return k_count;

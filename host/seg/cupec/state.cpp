@@ -114,6 +114,7 @@ void init_state(State& s, const Exec& exec, const Scan& scan, const Mesh& mesh,
   s.comp.resize(s.n);
   s.dist.resize(s.n);
   s.parent.resize(s.n);
+  s.reach.resize(s.n);
   s.tri_dist.resize(2 * s.n);
   s.tri_parent.resize(2 * s.n);
   s.cut_mask.assign(s.n, 0);

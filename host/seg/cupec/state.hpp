@@ -102,6 +102,8 @@ struct State {
   std::vector<int32_t> uf, uf_count;              ///< union-find scratch (Connect)
   struct Link { int32_t length, a, b; };           ///< a candidate MST edge (Connect)
   std::vector<Link> links;
+  struct Reach { int32_t comp, dist, parent; };    ///< Connect's BFS through G, per vertex
+  StampMap<Reach> reach;
   std::vector<int32_t> seg_queue, comp_start, cycle, runs, moved, bucket_now, bucket_next,
       frontier, comp_one;
   StampSet visited, in_g, queued_seg;
