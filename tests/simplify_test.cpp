@@ -216,6 +216,25 @@ TEST(SimplifySquares, LargeWallLosesTwoThirdsAndKeepsItsBoundary) {
   EXPECT_EQ(distance_to_planar_mesh(mesh, seg, xyz, pm, 0.01).beyond, 0u);
 }
 
+// More than 1024 rows: the row passes (squares cells, seams) split into several chunks that
+// other threads run, and must give the serial mesh (their scratch is the caller's).
+TEST(SimplifySquares, TallScanGivesTheSameMeshOnEveryBackEnd) {
+  const Scan s = cast_quads(2100, 6, -0.02, 0.02, -0.3, 0.3, {kBox[0]}, 0.0, 1);
+  const Mesh mesh = grid_mesh(s, 0.1f);
+  const Segmentation seg = truth_segmentation(s, 1);
+  const std::vector<float> xyz = refine_segments(Exec{}, s, mesh, seg, {});
+  ASSERT_GT(planar_triangle_count(mesh, seg.label), 2u * 2000 * 5);
+  for (SimplifyMode mode : {SimplifyMode::Squares, SimplifyMode::None}) {
+    const PlanarMesh serial = simplify_planes(mesh, seg, xyz, mode);
+    for (Exec exec : {Exec{Backend::Tbb, 2}, Exec{Backend::OpenMP, 2}, Exec{Backend::Tbb, 4}})
+      for (int run = 0; run < 3; ++run) {
+        const PlanarMesh pm = simplify_planes(mesh, seg, xyz, mode, {}, exec);
+        EXPECT_EQ(pm.tri, serial.tri) << backend_name(exec.backend) << " x" << exec.threads;
+        EXPECT_EQ(pm.xyz, serial.xyz) << backend_name(exec.backend) << " x" << exec.threads;
+      }
+  }
+}
+
 TEST(Simplify, EmptyAndTinyInputs) {
   Mesh none;
   Segmentation empty;

@@ -30,6 +30,7 @@ PlanarMesh squares(const Mesh& mesh, const Segmentation& seg, const std::vector<
   // A cell belongs to segment k when both its triangles do.
   cell_seg.resize(cells);
   std::vector<uint32_t> row_triangles(static_cast<size_t>(crows), 0);
+  int32_t* const cell_out = cell_seg.data();  // the work items' view (not their thread_local)
   parallel_for(exec, static_cast<size_t>(crows), [&](size_t rr) {  // one row per work item
     const int r = static_cast<int>(rr);
     for (int c = 0; c < ccols; ++c) {
@@ -38,7 +39,7 @@ PlanarMesh squares(const Mesh& mesh, const Segmentation& seg, const std::vector<
       const bool upper = triangle_in_segment(mesh, seg.label, a, kTriUpper, k);
       const bool lower = triangle_in_segment(mesh, seg.label, a, kTriLower, k);
       row_triangles[rr] += upper + lower;
-      cell_seg[cid(r, c)] = upper && lower ? k : 0;
+      cell_out[cid(r, c)] = upper && lower ? k : 0;
     }
   });
   size_t grid_triangles = 0;
