@@ -40,6 +40,12 @@ struct PointKeys {
 /// Keys of n points (xyz: 3 floats per point, metres, in the map frame) on exec's back-end.
 PointKeys point_keys(const Exec& exec, const OctreeGrid& grid, const float* xyz, size_t n);
 
+/// point_keys into a caller-owned `out` (its code vector is resized, not reallocated when a
+/// previous call had as many points), for insertion loops that run scan after scan. Same
+/// results; throws as point_keys does.
+void point_keys_into(const Exec& exec, const OctreeGrid& grid, const float* xyz, size_t n,
+                     PointKeys& out);
+
 /// Sensor rays: ray i goes from its origin to ends[3i..3i+2] (metres, map frame). origins holds
 /// 3 floats per ray, or is null and every ray starts at `origin`.
 struct Rays {
@@ -68,6 +74,9 @@ RayKeys ray_keys(const Exec& exec, const OctreeGrid& grid, const Rays& rays,
 
 /// Most cells (1 bit each: 32 MiB) of the bitmap ray_keys marks.
 inline constexpr uint64_t kRayBitmapMaxCells = uint64_t{1} << 28;
+/// Most cells (1 byte each: 16 MiB) of the byte map ray_keys walks into (vectorized walk); a
+/// larger key box is marked in the bitmap, bit by bit.
+inline constexpr uint64_t kRayByteMapMaxCells = uint64_t{1} << 24;
 /// Most cells (2 MiB) of the bitmap point_cells marks.
 inline constexpr uint64_t kPointBitmapMaxCells = uint64_t{1} << 24;
 
