@@ -114,11 +114,13 @@ void init_state(State& s, const Exec& exec, const Scan& scan, const Mesh& mesh,
   s.comp.resize(s.n);
   s.dist.resize(s.n);
   s.parent.resize(s.n);
+  s.reach.resize(s.n);
   s.tri_dist.resize(2 * s.n);
   s.tri_parent.resize(2 * s.n);
   s.cut_mask.assign(s.n, 0);
   s.he_seen.assign(s.n, 0);
   s.flow.assign(6 * s.n, 0);
+  s.role_cache.assign(s.n, State::kNoCachedRole);
 }
 
 }  // namespace dualmap::cupec
