@@ -268,6 +268,19 @@ void run_pca_row_block(const PcaRowArgs& a, int r0, int r1) {
       const F4 zero = splat(0.0f);
       F4 sx = zero, sy = zero, sz = zero;
       F4 m00 = zero, m01 = zero, m02 = zero, m11 = zero, m12 = zero, m22 = zero;
+      // One window point's offsets into the sums and second moments (same order as the
+      // element function's, so the results stay bit-identical).
+      const auto add = [&](const F4& dx, const F4& dy, const F4& dz) {
+        sx = sx + dx;
+        sy = sy + dy;
+        sz = sz + dz;
+        m00 = m00 + dx * dx;
+        m01 = m01 + dx * dy;
+        m02 = m02 + dx * dz;
+        m11 = m11 + dy * dy;
+        m12 = m12 + dy * dz;
+        m22 = m22 + dz * dz;
+      };
       if (all_full) {
         for (int lr = 0; lr < w; ++lr) {
           const size_t o = static_cast<size_t>(lrow + lr - half) * stride + kPad + c - half;
@@ -275,15 +288,7 @@ void run_pca_row_block(const PcaRowArgs& a, int r0, int r1) {
             const F4 dx = load4(X + o + lc) - px;
             const F4 dy = load4(Y + o + lc) - py;
             const F4 dz = load4(Z + o + lc) - pz;
-            sx = sx + dx;
-            sy = sy + dy;
-            sz = sz + dz;
-            m00 = m00 + dx * dx;
-            m01 = m01 + dx * dy;
-            m02 = m02 + dx * dz;
-            m11 = m11 + dy * dy;
-            m12 = m12 + dy * dz;
-            m22 = m22 + dz * dz;
+            add(dx, dy, dz);
           }
         }
       } else {
@@ -298,15 +303,7 @@ void run_pca_row_block(const PcaRowArgs& a, int r0, int r1) {
             const F4 dx = in ? load4(X + o + lc) - px : zero;
             const F4 dy = in ? load4(Y + o + lc) - py : zero;
             const F4 dz = in ? load4(Z + o + lc) - pz : zero;
-            sx = sx + dx;
-            sy = sy + dy;
-            sz = sz + dz;
-            m00 = m00 + dx * dx;
-            m01 = m01 + dx * dy;
-            m02 = m02 + dx * dz;
-            m11 = m11 + dy * dy;
-            m12 = m12 + dy * dz;
-            m22 = m22 + dz * dz;
+            add(dx, dy, dz);
           }
         }
       }

@@ -8,6 +8,7 @@
 #include <cstring>
 
 #include "kernel_scenes.hpp"
+#include "normals_reference.hpp"
 #include "kernels/mesh.hpp"
 #include "kernels/mesh_element.hpp"
 #include "kernels/normals.hpp"
@@ -54,18 +55,7 @@ TEST(MeshRows, TriangleNormalsMatchPerElementReference) {
   for (const auto& [name, scan] : scans()) {
     SCOPED_TRACE(name);
     const Mesh mesh = build_mesh(Exec{Backend::Serial, 1}, scan);
-    const gpu::NormalParamsGpu prm = normal_params_gpu(scan, tp);
-    Normals ref;
-    ref.n.resize(3 * scan.size());
-    ref.planarity.resize(scan.size());
-    for (int r = 0; r < scan.rows; ++r)
-      for (int c = 0; c < scan.cols; ++c) {
-        const size_t i = size_t(r) * scan.cols + c;
-        gpu::vec3 n;
-        gpu::normal_at(scan.xyz.data(), mesh.tri.data(), mesh.nbr.data(), r, c, prm, n,
-                       ref.planarity[i]);
-        gpu::store_point(ref.n.data(), gpu::uint(i), n);
-      }
+    const Normals ref = element_reference_normals(scan, mesh, tp);
     for (const Exec& e : kExecs) {
       const Normals got = estimate_normals(e, scan, mesh, tp);
       EXPECT_TRUE(same_bits(got.n, ref.n)) << backend_name(e.backend) << " " << e.threads;

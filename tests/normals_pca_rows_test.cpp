@@ -8,6 +8,7 @@
 #include <random>
 
 #include "kernel_scenes.hpp"
+#include "normals_reference.hpp"
 #include "kernels/mesh.hpp"
 #include "kernels/normals.hpp"
 #include "kernels/normals_element.hpp"
@@ -22,19 +23,7 @@ bool same_bits(const std::vector<float>& a, const std::vector<float>& b) {
 }
 
 Normals reference(const Scan& scan, const Mesh& mesh, const NormalParams& np) {
-  const gpu::NormalParamsGpu prm = normal_params_gpu(scan, np);
-  Normals ref;
-  ref.n.resize(3 * scan.size());
-  ref.planarity.resize(scan.size());
-  for (int r = 0; r < scan.rows; ++r)
-    for (int c = 0; c < scan.cols; ++c) {
-      const size_t i = size_t(r) * scan.cols + c;
-      gpu::vec3 n;
-      gpu::normal_at(scan.xyz.data(), mesh.tri.data(), mesh.nbr.data(), r, c, prm, n,
-                     ref.planarity[i]);
-      gpu::store_point(ref.n.data(), gpu::uint(i), n);
-    }
-  return ref;
+  return element_reference_normals(scan, mesh, np);
 }
 
 /// The mesh with each edge bit dropped with probability `drop` (edges stay inside the grid;
