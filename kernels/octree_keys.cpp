@@ -79,12 +79,7 @@ namespace {
 
 /// octree_keys::spread_bits3 on a key already below 2^21.
 [[gnu::always_inline]] inline uint64_t spread3(uint64_t x) {
-  x = (x | (x << 32)) & 0x1f00000000ffffull;
-  x = (x | (x << 16)) & 0x1f0000ff0000ffull;
-  x = (x | (x << 8)) & 0x100f00f00f00f00full;
-  x = (x | (x << 4)) & 0x10c30c30c30c30c3ull;
-  x = (x | (x << 2)) & 0x1249249249249249ull;
-  return x;
+  return octree_keys::spread_bits3(static_cast<uint32_t>(x));
 }
 
 /// octree_keys::point_code of points [b, e) into code, and their outside / invalid counts, in
