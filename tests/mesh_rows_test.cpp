@@ -21,6 +21,7 @@ std::vector<std::pair<std::string, Scan>> scans() {
   auto v = scenes::hard_scans();
   v.emplace_back("large_box", scenes::box_corner_scan(181, 361, 0.004, 0.01));
   v.emplace_back("wide_box", scenes::box_corner_scan(37, 1030, 0.002, 0.005));
+  v.emplace_back("stride_bump_box", scenes::box_corner_scan(9, 1000, 0.002, 0.005));  // field_stride + 16
   return v;
 }
 
