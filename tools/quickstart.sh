@@ -2,8 +2,11 @@
 # The README's quick start. Installs missing Debian packages, configures and builds into build/,
 # then either runs the main job on the built-in default scene (default) or the test suites.
 #   bash tools/quickstart.sh          -> build/dualmap, dual map of the simulated office in out/
-#   bash tools/quickstart.sh --test   -> the whole ctest suite (build/), then the same suite
-#                                        under ASan + UBSan (build-asan/); .ci/run runs this
+#   bash tools/quickstart.sh --test   -> the whole ctest suite (build/), then the OpenMP kernel
+#                                        tests under TSan (build-tsan/; skipped with a message
+#                                        where clang's TSan + libomp are missing), then the
+#                                        same suite under ASan + UBSan (build-asan/); .ci/run
+#                                        runs this
 #   bash tools/quickstart.sh --test --no-sanitize   -> the normal suite only
 # Hardening runs (docs/hardening.md), each in its own build folder:
 #   bash tools/quickstart.sh --sanitize  -> build-asan/: only the suite under ASan + UBSan (gcc)
@@ -20,16 +23,29 @@ for m in "$@"; do
   esac
 done
 ((${#modes[@]})) || modes=(run)
-# --test also runs the ASan + UBSan suite (unless --no-sanitize, or --sanitize is given anyway).
-if ((sanitize_after_test)) && [[ " ${modes[*]} " == *" --test "* ]] &&
-  [[ " ${modes[*]} " != *" --sanitize "* ]]; then
-  modes+=(--sanitize)
+# --test also runs the TSan kernel tests (when the toolchain is there) and the ASan + UBSan
+# suite, unless --no-sanitize (or --tsan / --sanitize are given anyway).
+tsan_optional=0
+if ((sanitize_after_test)) && [[ " ${modes[*]} " == *" --test "* ]]; then
+  [[ " ${modes[*]} " == *" --tsan "* ]] || { modes+=(--tsan); tsan_optional=1; }
+  [[ " ${modes[*]} " == *" --sanitize "* ]] || modes+=(--sanitize)
 fi
 bash tools/setup.sh
 jobs=$(nproc 2>/dev/null || echo 2)
 export MESA_SHADER_CACHE_DISABLE=true
 lvp=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json
 [ -f "$lvp" ] && export VK_DRIVER_FILES=${VK_DRIVER_FILES:-$lvp}
+# What the TSan run needs (tools/setup.sh installs it): clang, its TSan runtime
+# (libclang-rt-14-dev), libomp + Archer (libomp-14-dev), llvm-symbolizer (llvm-14).
+tsan_missing() {
+  local llvm=/usr/lib/llvm-14
+  command -v clang++ > /dev/null || { echo "clang++"; return; }
+  [ -f "$(clang++ --print-runtime-dir 2>/dev/null)/libclang_rt.tsan-x86_64.a" ] ||
+    { echo "clang's TSan runtime (libclang-rt-14-dev)"; return; }
+  [ -f $llvm/lib/libomp.so ] && [ -f $llvm/lib/libarcher.so ] ||
+    { echo "libomp + libarcher (libomp-14-dev)"; return; }
+  [ -x $llvm/bin/llvm-symbolizer ] || echo "llvm-symbolizer (llvm-14)"
+}
 build_main() {
   cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
   cmake --build build -j "$jobs"
@@ -67,6 +83,16 @@ for m in "${modes[@]}"; do
       ;;
     --tsan)
       # ThreadSanitizer needs clang (and libomp + its Archer tool for OpenMP): tests/tsan.
+      # The OpenMP + serial cases of the kernel tests and tsan_canary_* (docs/hardening.md).
+      missing=$(tsan_missing)
+      if [ -n "$missing" ]; then
+        if ((tsan_optional)); then
+          echo "quickstart: TSan kernel run SKIPPED: $missing not installed (tools/setup.sh)"
+          continue
+        fi
+        echo "quickstart: --tsan needs $missing (tools/setup.sh installs it)" >&2
+        exit 1
+      fi
       CC=clang CXX=clang++ cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
         -DDUALMAP_TSAN=ON -DDUALMAP_BUILD_TESTS=OFF -DDUALMAP_BUILD_BENCH=OFF -DDUALMAP_WITH_VULKAN=OFF
       cmake --build build-tsan -j "$jobs" --target tsan_tests

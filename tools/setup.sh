@@ -7,7 +7,8 @@ PKGS=(build-essential cmake ninja-build pkg-config
       mesa-vulkan-drivers libvulkan-dev glslang-tools glslang-dev spirv-tools
       libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
       liblzf-dev libpng-dev liboctomap-dev
-      clang libclang-rt-14-dev libomp-14-dev)   # fuzzing (libFuzzer) and ThreadSanitizer
+      clang libclang-rt-14-dev libomp-14-dev    # fuzzing (libFuzzer) and ThreadSanitizer
+      llvm-14)   # llvm-symbolizer: function and file names in sanitizer reports (tests/tsan)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
