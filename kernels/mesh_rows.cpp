@@ -1,6 +1,8 @@
 // CPU row loops of kernels "mesh" and "normals" (Triangle); see kernels/mesh_rows.hpp.
 #include "kernels/mesh_rows.hpp"
 
+#include "kernels/normals_rows_simd.hpp"
+
 #include <cstring>
 
 #include "host/core/scan.hpp"
@@ -32,16 +34,6 @@ struct CellRow {
   size_t n;
 };
 
-/// Floats between consecutive fields of the scratch rows: at least cols + 1, a whole number of
-/// 64-byte lines, and never a multiple of 4 KiB, so that the fields one loop streams through
-/// do not share their low 12 address bits (a store to one would then stall the loads of the
-/// others: 4K aliasing; at 2048 columns this cost a quarter of the kernel's time).
-inline size_t field_stride(int cols) {
-  size_t n = (static_cast<size_t>(cols) + 1 + 15) / 16 * 16 + 16;
-  if (n % 1024 == 0) n += 16;
-  return n;
-}
-
 /// Per-thread scratch, grown once and reused across calls.
 struct Scratch {
   std::vector<float> f;
@@ -54,7 +46,7 @@ struct Scratch {
   uint8_t* tri_zero;   // a row of zero flags
 
   void prepare(int cols) {
-    const size_t n = field_stride(cols);
+    const size_t n = row_field_stride(cols);
     const size_t need = (3 * kVertexFields + 2 * kCellFields + 4 + 7) * n + 16;
     if (f.size() < need) f.resize(need);
     if (b.size() < 2 * n) b.resize(2 * n);
@@ -273,15 +265,6 @@ template <bool kFlags, bool kWeights>
   std::memcpy(a.planarity + base + c0, opl + c0, (c1 - c0) * sizeof(float));
 }
 
-/// Asks for the points of columns [c0, c1) of row r, read one row later (load_vertex_row):
-/// the hardware prefetcher alone leaves the row loop waiting on memory for big scans.
-[[gnu::always_inline]] inline void prefetch_points(const RowKernelArgs& a, int r, size_t c0,
-                                                   size_t c1) {
-  const char* q = reinterpret_cast<const char*>(
-      a.xyz + 3 * (static_cast<size_t>(r) * static_cast<size_t>(a.cols) + c0));
-  for (size_t o = 0; o < 12 * (c1 - c0); o += 64) __builtin_prefetch(q + o, 0, 3);
-}
-
 /// Columns per tile of a row: the cells, weights and sums of one tile (about 22 KB) stay in
 /// L1 between the loops that write and read them; only the previous cell row comes from L2.
 constexpr size_t kTile = 128;
@@ -317,7 +300,7 @@ template <RowMode kMode>
     // [c0, min(c1, last)), then the normals of vertices [c0, c1), which read cells c0 - 1 .. c1 - 1.
     for (size_t c0 = 0; c0 < ucols; c0 += kTile) {
       const size_t c1 = c0 + kTile < ucols ? c0 + kTile : ucols;
-      if (r + 2 < a.rows) prefetch_points(a, r + 2, c0, c1);
+      if (r + 2 < a.rows) prefetch_row_points(a, r + 2, c0, c1);
       if (below) {
         load_vertex_row<kFlags>(a, r + 1, bot, c0 == 0 ? 0 : c0 + 1, c1 < ucols ? c1 + 1 : ucols);
         cell_row<kFlags, kNormals>(a, top, bot, tri_row, cur, c0, c1 < last ? c1 : last);
@@ -378,7 +361,9 @@ void run_row_block(RowMode mode, const RowKernelArgs& a, int r0, int r1) {
   switch (mode) {
     case RowMode::Mesh: run_mesh_block(a, r0, r1); break;
     case RowMode::MeshAndNormals: run_fused_block(a, r0, r1); break;
-    case RowMode::NormalsFromMesh: run_normals_block(a, r0, r1); break;
+    case RowMode::NormalsFromMesh:
+      if (!run_normals_block_avx512(a, r0, r1)) run_normals_block(a, r0, r1);
+      break;
   }
 }
 

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
 #include "kernel_scenes.hpp"
@@ -13,6 +14,7 @@
 #include "kernels/mesh_element.hpp"
 #include "kernels/normals.hpp"
 #include "kernels/normals_element.hpp"
+#include "kernels/normals_rows_simd.hpp"
 
 namespace dualmap {
 namespace {
@@ -21,7 +23,9 @@ std::vector<std::pair<std::string, Scan>> scans() {
   auto v = scenes::hard_scans();
   v.emplace_back("large_box", scenes::box_corner_scan(181, 361, 0.004, 0.01));
   v.emplace_back("wide_box", scenes::box_corner_scan(37, 1030, 0.002, 0.005));
-  v.emplace_back("stride_bump_box", scenes::box_corner_scan(9, 1000, 0.002, 0.005));  // field_stride + 16
+  v.emplace_back("stride_bump_box", scenes::box_corner_scan(9, 1000, 0.002, 0.005));  // row_field_stride + 16
+  v.emplace_back("lane_width_box", scenes::box_corner_scan(7, 64, 0.002, 0.005));  // whole 16-lane chunks
+  v.emplace_back("one_past_lanes_box", scenes::box_corner_scan(5, 17, 0.002, 0.005));
   return v;
 }
 
@@ -50,7 +54,9 @@ TEST(MeshRows, MatchesPerElementReference) {
   }
 }
 
-TEST(MeshRows, TriangleNormalsMatchPerElementReference) {
+// Both CPU row loops of estimate_normals(Triangle): the AVX-512 one
+// (kernels/normals_rows_avx512.cpp, taken where the CPU has AVX-512F) and the portable one.
+void expect_triangle_normals_match_reference() {
   NormalParams tp;
   tp.method = NormalMethod::Triangle;
   for (const auto& [name, scan] : scans()) {
@@ -63,6 +69,18 @@ TEST(MeshRows, TriangleNormalsMatchPerElementReference) {
       EXPECT_TRUE(same_bits(got.planarity, ref.planarity)) << backend_name(e.backend);
     }
   }
+}
+
+TEST(MeshRows, TriangleNormalsMatchPerElementReference) {
+  if (!__builtin_cpu_supports("avx512f"))
+    std::printf("note: no AVX-512F here, both cases test the portable row loop\n");
+  expect_triangle_normals_match_reference();
+}
+
+TEST(MeshRows, PortableTriangleNormalsMatchPerElementReference) {
+  detail::force_portable_normal_rows(true);
+  expect_triangle_normals_match_reference();
+  detail::force_portable_normal_rows(false);
 }
 
 TEST(MeshRows, FusedEqualsTwoCallsAndReusesStorage) {

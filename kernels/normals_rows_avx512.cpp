@@ -1,0 +1,332 @@
+// AVX-512 row loop of kernel "normals", Triangle method from given mesh flags
+// (RowMode::NormalsFromMesh; see kernels/mesh_rows.hpp). The portable row loop
+// (kernels/mesh_rows.cpp) makes one pass over L1 scratch per quantity so that the compiler
+// vectorizes each; here one pass per 16 vertices does it all in registers: the two cross
+// products of each cell, their triangle_weight, the six-term sums of normal_triangle (cell
+// c - 1 of the current cell row by a lane shift of the previous 16 cells, not a reload) and
+// normal_from_sums. Only the finished weights of a cell row are stored, for the next vertex row.
+//
+// Bit for bit the element functions of kernels/normals_element.hpp: the same IEEE operations
+// in the same order (mul, add, sub, div and sqrt are correctly rounded at any width; no FMA:
+// -ffp-contract=off), the same sums from +0, the same selects. Tested by MeshRows.* against
+// the per-element reference, with and without this path.
+#include "kernels/normals_rows_simd.hpp"
+
+#include <cstring>
+#include <utility>
+#include <vector>
+
+#if defined(__x86_64__) && !defined(DUALMAP_NO_AVX512_ROWS)
+// GCC 12 warns inside its own avx512fintrin.h: the masked intrinsics start from
+// _mm512_undefined_ps(), which -Wmaybe-uninitialized flags once inlined (a known false report).
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+#include <immintrin.h>
+#define DUALMAP_AVX512_ROWS 1
+#endif
+
+namespace dualmap::detail {
+
+namespace {
+bool g_force_portable = false;
+}
+
+void force_portable_normal_rows(bool on) { g_force_portable = on; }
+
+#ifdef DUALMAP_AVX512_ROWS
+
+namespace {
+
+#define DUALMAP_AVX512 __attribute__((target("avx512f")))
+constexpr size_t kLanes = 16;
+
+/// One triangle's weight (triangle_weight) for 16 cells: t, unit t / |t|, count.
+struct Weight16 {
+  __m512 f[7];  // tx, ty, tz, ux, uy, uz, count
+};
+
+/// The weights of one cell row, index c holding cell c, with 16 zeros before index 0 (the
+/// cells left of column 0): 14 fields (upper triangle 0..6, lower 7..13) of `stride` floats,
+/// each 64-byte aligned.
+struct CellRow16 {
+  float* f;
+  size_t stride;
+  float* at(int field) const { return f + static_cast<size_t>(field) * stride + kLanes; }
+};
+
+/// Per-thread scratch: two SoA vertex rows, two cell rows, a flag row.
+struct Scratch16 {
+  std::vector<float> store;
+  std::vector<uint8_t> flags_store;
+  float* top[3];
+  float* bot[3];
+  CellRow16 prev, cur;
+  uint8_t* flags;
+  size_t n;
+
+  void prepare(int cols) {
+    n = row_field_stride(cols);
+    const size_t cell_stride = row_field_stride(cols + static_cast<int>(kLanes));
+    const size_t need = 6 * n + 2 * 14 * cell_stride + 16;
+    if (store.size() < need) store.resize(need);
+    if (flags_store.size() < n) flags_store.resize(n);
+    float* p = store.data();
+    while (reinterpret_cast<uintptr_t>(p) % 64 != 0) ++p;
+    for (float*& r : top) r = p, p += n;
+    for (float*& r : bot) r = p, p += n;
+    prev = {p, cell_stride};
+    p += 14 * cell_stride;
+    cur = {p, cell_stride};
+    p += 14 * cell_stride;
+    flags = flags_store.data();
+    // Columns >= cols of the vertex rows are read by the last chunk (its lanes past the row
+    // end, never stored): zeros, so every lane computes on finite values.
+    for (float* r : top) std::memset(r + cols, 0, (n - static_cast<size_t>(cols)) * sizeof(float));
+    for (float* r : bot) std::memset(r + cols, 0, (n - static_cast<size_t>(cols)) * sizeof(float));
+    for (int k = 0; k < 14; ++k) {
+      std::memset(prev.at(k) - kLanes, 0, kLanes * sizeof(float));
+      std::memset(cur.at(k) - kLanes, 0, kLanes * sizeof(float));
+    }
+  }
+};
+
+Scratch16& scratch16(int cols) {
+  static thread_local Scratch16 s;
+  s.prepare(cols);
+  return s;
+}
+
+/// The flags of cell row r: the mesh's, with the last column and the padding zero (no cell:
+/// normal_triangle never counts it); all zero for the last row (no row below).
+void load_flags(const RowKernelArgs& a, int r, uint8_t* flags, size_t n) {
+  const size_t cols = static_cast<size_t>(a.cols);
+  const size_t used = r + 1 < a.rows && cols > 1 ? cols - 1 : 0;
+  std::memcpy(flags, a.tri + static_cast<size_t>(r) * cols, used);
+  std::memset(flags + used, 0, n - used);
+}
+
+DUALMAP_AVX512 inline __m512 add(__m512 a, __m512 b) { return _mm512_add_ps(a, b); }
+DUALMAP_AVX512 inline __m512 sub(__m512 a, __m512 b) { return _mm512_sub_ps(a, b); }
+DUALMAP_AVX512 inline __m512 mul(__m512 a, __m512 b) { return _mm512_mul_ps(a, b); }
+
+/// gpu::dot: (a.x b.x + a.y b.y) + a.z b.z.
+DUALMAP_AVX512 inline __m512 dot3(__m512 ax, __m512 ay, __m512 az, __m512 bx, __m512 by,
+                                  __m512 bz) {
+  return add(add(mul(ax, bx), mul(ay, by)), mul(az, bz));
+}
+
+/// gpu::triangle_weight of the cross product (tx, ty, tz) where `valid` is set.
+DUALMAP_AVX512 inline Weight16 weight(__m512 tx, __m512 ty, __m512 tz, __mmask16 valid) {
+  const __m512 zero = _mm512_setzero_ps(), one = _mm512_set1_ps(1.0f);
+  const __m512 len = _mm512_sqrt_ps(dot3(tx, ty, tz, tx, ty, tz));
+  const __mmask16 ok = _mm512_mask_cmp_ps_mask(valid, len, zero, _CMP_GT_OQ);
+  const __m512 inv = _mm512_div_ps(one, len);
+  Weight16 w;
+  w.f[0] = _mm512_maskz_mov_ps(ok, tx);
+  w.f[1] = _mm512_maskz_mov_ps(ok, ty);
+  w.f[2] = _mm512_maskz_mov_ps(ok, tz);
+  w.f[3] = _mm512_maskz_mul_ps(ok, tx, inv);
+  w.f[4] = _mm512_maskz_mul_ps(ok, ty, inv);
+  w.f[5] = _mm512_maskz_mul_ps(ok, tz, inv);
+  w.f[6] = _mm512_maskz_mov_ps(ok, one);
+  return w;
+}
+
+/// isfinite on every lane: |v| < inf (false for NaN).
+DUALMAP_AVX512 inline __mmask16 finite16(__m512 v) {
+  const __m512 a = _mm512_castsi512_ps(
+      _mm512_and_si512(_mm512_castps_si512(v), _mm512_set1_epi32(0x7fffffff)));
+  return _mm512_cmp_ps_mask(a, _mm512_set1_ps(__builtin_inff()), _CMP_LT_OQ);
+}
+
+/// -v where `flip` is set (the sign bit, as gpu's unary minus).
+DUALMAP_AVX512 inline __m512 negate_where(__mmask16 flip, __m512 v) {
+  const __m512i bits = _mm512_castps_si512(v);
+  return _mm512_castsi512_ps(
+      _mm512_mask_xor_epi32(bits, flip, bits, _mm512_set1_epi32(static_cast<int>(0x80000000u))));
+}
+
+/// Permutation tables for 16 xyz points <-> three 16-lane vectors (AoS floats 16k..16k+15 of
+/// 48; SoA lanes 0..15): two-source permutes, x and y first, then z.
+struct Shuffles {
+  alignas(64) int32_t aos_xy[3][16], aos_z[3][16];  // SoA -> AoS vector k
+  alignas(64) int32_t soa_01[3][16], soa_2[3][16];  // AoS -> SoA component k
+  Shuffles() {
+    for (int k = 0; k < 3; ++k)
+      for (int p = 0; p < 16; ++p) {
+        const int g = 16 * k + p, point = g / 3, comp = g % 3;
+        aos_xy[k][p] = comp == 0 ? point : comp == 1 ? 16 + point : 0;
+        aos_z[k][p] = comp == 2 ? 16 + point : p;
+        const int h = 3 * p + k;  // AoS index of component k of point p
+        soa_01[k][p] = h < 32 ? h : 0;
+        soa_2[k][p] = h < 32 ? p : 16 + (h - 32);
+      }
+  }
+};
+const Shuffles kShuffles;
+
+/// Points c .. c + 15 of an AoS row (all 48 floats readable) as x, y, z lanes.
+DUALMAP_AVX512 inline void deinterleave(const float* p, __m512& x, __m512& y, __m512& z) {
+  const __m512 v0 = _mm512_loadu_ps(p), v1 = _mm512_loadu_ps(p + 16), v2 = _mm512_loadu_ps(p + 32);
+  __m512* out[3] = {&x, &y, &z};
+  for (int k = 0; k < 3; ++k) {
+    const __m512 a = _mm512_permutex2var_ps(v0, _mm512_load_si512(kShuffles.soa_01[k]), v1);
+    *out[k] = _mm512_permutex2var_ps(a, _mm512_load_si512(kShuffles.soa_2[k]), v2);
+  }
+}
+
+/// Lanes x, y, z as 48 AoS floats at p, of which the first `floats` are stored.
+DUALMAP_AVX512 inline void interleave_store(float* p, __m512 x, __m512 y, __m512 z, int floats) {
+  for (int k = 0; k < 3; ++k) {
+    const __m512 a = _mm512_permutex2var_ps(x, _mm512_load_si512(kShuffles.aos_xy[k]), y);
+    const __m512 v = _mm512_permutex2var_ps(a, _mm512_load_si512(kShuffles.aos_z[k]), z);
+    const int left = floats - 16 * k;
+    if (left >= 16)
+      _mm512_storeu_ps(p + 16 * k, v);
+    else if (left > 0)
+      _mm512_mask_storeu_ps(p + 16 * k, static_cast<__mmask16>((1u << left) - 1u), v);
+  }
+}
+
+/// Vertex row r of the scan into SoA rows v[0..2] (x, y, z).
+DUALMAP_AVX512 void load_row(const RowKernelArgs& a, int r, float* const* v) {
+  const size_t cols = static_cast<size_t>(a.cols);
+  const float* p = a.xyz + 3 * static_cast<size_t>(r) * cols;
+  size_t c = 0;
+  for (; c + kLanes <= cols; c += kLanes) {
+    __m512 x, y, z;
+    deinterleave(p + 3 * c, x, y, z);
+    _mm512_store_ps(v[0] + c, x);
+    _mm512_store_ps(v[1] + c, y);
+    _mm512_store_ps(v[2] + c, z);
+  }
+  for (; c < cols; ++c)
+    for (int k = 0; k < 3; ++k) v[k][c] = p[3 * c + k];
+}
+
+/// The values of cells c - 1 .. c + 14 given those of cells c .. c + 15 (v) and the cell row
+/// `row` at c (row[-16..-1] are cells c - 16 .. c - 1: aligned, already stored).
+DUALMAP_AVX512 inline __m512 left_neighbour(__m512 v, const float* row) {
+  return _mm512_castsi512_ps(_mm512_alignr_epi32(
+      _mm512_castps_si512(v), _mm512_castps_si512(_mm512_load_ps(row - kLanes)), 15));
+}
+
+/// Cells [0, cols) of the cell row between vertex rows top and bot into `cur`, and
+/// with kNormals the normals and planarity of vertex row r (= top) from the cell row above
+/// (s.prev), stored straight into the outputs.
+template <bool kNormals>
+DUALMAP_AVX512 void row_pass(const RowKernelArgs& a, int r, Scratch16& s) {
+  const size_t cols = static_cast<size_t>(a.cols);
+  const __m512 zero = _mm512_setzero_ps(), one = _mm512_set1_ps(1.0f);
+  const __m512 nan = _mm512_set1_ps(__builtin_nanf(""));
+  const __m512 ox = _mm512_set1_ps(a.origin.x), oy = _mm512_set1_ps(a.origin.y),
+               oz = _mm512_set1_ps(a.origin.z);
+  const char* ahead = r + 2 < a.rows ? reinterpret_cast<const char*>(
+                                           a.xyz + 3 * static_cast<size_t>(r + 2) * cols)
+                                     : nullptr;
+  for (size_t c = 0; c < cols; c += kLanes) {
+    if (ahead)  // the points of row r + 2, loaded two passes later: 16 points, 3 lines
+      for (int line = 0; line < 3; ++line) __builtin_prefetch(ahead + 12 * c + 64 * line, 0, 3);
+    // Cell c of each lane: corners p00 = top c, p01 = top c + 1, p10 = bot c, p11 = bot c + 1.
+    const __m512 x00 = _mm512_load_ps(s.top[0] + c), y00 = _mm512_load_ps(s.top[1] + c),
+                 z00 = _mm512_load_ps(s.top[2] + c);
+    const __m512 x01 = _mm512_loadu_ps(s.top[0] + c + 1), y01 = _mm512_loadu_ps(s.top[1] + c + 1),
+                 z01 = _mm512_loadu_ps(s.top[2] + c + 1);
+    const __m512 x10 = _mm512_load_ps(s.bot[0] + c), y10 = _mm512_load_ps(s.bot[1] + c),
+                 z10 = _mm512_load_ps(s.bot[2] + c);
+    const __m512 x11 = _mm512_loadu_ps(s.bot[0] + c + 1), y11 = _mm512_loadu_ps(s.bot[1] + c + 1),
+                 z11 = _mm512_loadu_ps(s.bot[2] + c + 1);
+    const __m512i fl = _mm512_cvtepu8_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(s.flags + c)));
+    const __mmask16 up_ok = _mm512_test_epi32_mask(fl, _mm512_set1_epi32(int(gpu::kMeshTriUpper)));
+    const __mmask16 lo_ok = _mm512_test_epi32_mask(fl, _mm512_set1_epi32(int(gpu::kMeshTriLower)));
+    // cell_triangle_cross: upper cross(p01 - p00, p11 - p00), lower cross(p11 - p00, p10 - p00).
+    const __m512 ax = sub(x01, x00), ay = sub(y01, y00), az = sub(z01, z00);
+    const __m512 dx = sub(x11, x00), dy = sub(y11, y00), dz = sub(z11, z00);
+    const __m512 bx = sub(x10, x00), by = sub(y10, y00), bz = sub(z10, z00);
+    const Weight16 up = weight(sub(mul(ay, dz), mul(az, dy)), sub(mul(az, dx), mul(ax, dz)),
+                               sub(mul(ax, dy), mul(ay, dx)), up_ok);
+    const Weight16 lo = weight(sub(mul(dy, bz), mul(dz, by)), sub(mul(dz, bx), mul(dx, bz)),
+                               sub(mul(dx, by), mul(dy, bx)), lo_ok);
+    for (int k = 0; k < 7; ++k) {
+      _mm512_store_ps(s.cur.at(k) + c, up.f[k]);
+      _mm512_store_ps(s.cur.at(7 + k) + c, lo.f[k]);
+    }
+    if constexpr (kNormals) {
+      // normal_triangle's six terms from +0: cur cell c upper, lower; cur cell c - 1 upper;
+      // prev cell c lower; prev cell c - 1 upper, lower.
+      __m512 sum[7];
+      for (int k = 0; k < 7; ++k) {
+        const __m512 prev_lo = _mm512_load_ps(s.prev.at(7 + k) + c);
+        __m512 x = add(zero, up.f[k]);
+        x = add(x, lo.f[k]);
+        x = add(x, left_neighbour(up.f[k], s.cur.at(k) + c));
+        x = add(x, prev_lo);
+        x = add(x, left_neighbour(_mm512_load_ps(s.prev.at(k) + c), s.prev.at(k) + c));
+        x = add(x, left_neighbour(prev_lo, s.prev.at(7 + k) + c));
+        sum[k] = x;
+      }
+      // normal_from_sums at p = p00.
+      const __m512 len = _mm512_sqrt_ps(dot3(sum[0], sum[1], sum[2], sum[0], sum[1], sum[2]));
+      const __mmask16 ok = finite16(x00) & finite16(y00) & finite16(z00) &
+                           _mm512_cmp_ps_mask(sum[6], zero, _CMP_GT_OQ) &
+                           _mm512_cmp_ps_mask(len, zero, _CMP_GT_OQ);
+      const __m512 inv = _mm512_div_ps(one, len);
+      __m512 nx = mul(sum[0], inv), ny = mul(sum[1], inv), nz = mul(sum[2], inv);
+      const __m512 toward = dot3(nx, ny, nz, sub(ox, x00), sub(oy, y00), sub(oz, z00));
+      const __mmask16 flip = _mm512_cmp_ps_mask(toward, zero, _CMP_LT_OQ);
+      nx = negate_where(flip, nx), ny = negate_where(flip, ny), nz = negate_where(flip, nz);
+      const __m512 unit_len = _mm512_sqrt_ps(dot3(sum[3], sum[4], sum[5], sum[3], sum[4], sum[5]));
+      const __m512 pl = sub(one, _mm512_div_ps(unit_len, sum[6]));
+      const size_t i = static_cast<size_t>(r) * cols + c;  // first vertex of the 16
+      const int lanes = cols - c < kLanes ? static_cast<int>(cols - c) : static_cast<int>(kLanes);
+      interleave_store(a.normal + 3 * i, _mm512_mask_mov_ps(nan, ok, nx),
+                       _mm512_mask_mov_ps(nan, ok, ny), _mm512_mask_mov_ps(nan, ok, nz), 3 * lanes);
+      _mm512_mask_storeu_ps(a.planarity + i, static_cast<__mmask16>((1u << lanes) - 1u),
+                            _mm512_mask_mov_ps(nan, ok, pl));
+    }
+  }
+}
+
+DUALMAP_AVX512 void normals_block(const RowKernelArgs& a, int r0, int r1) {
+  Scratch16& s = scratch16(a.cols);
+  if (r0 > 0) {  // cell row r0 - 1 (read by vertex row r0) into prev, as cur then swapped
+    load_row(a, r0 - 1, s.top);
+    load_row(a, r0, s.bot);
+    load_flags(a, r0 - 1, s.flags, s.n);
+    row_pass<false>(a, r0 - 1, s);
+    std::swap(s.prev, s.cur);
+    std::swap(s.top, s.bot);
+  } else {
+    for (int k = 0; k < 14; ++k) std::memset(s.prev.at(k), 0, static_cast<size_t>(a.cols) * sizeof(float));
+    load_row(a, r0, s.top);
+  }
+  for (int r = r0; r < r1; ++r) {
+    if (r + 1 < a.rows) {
+      load_row(a, r + 1, s.bot);
+    } else {
+      for (float* v : s.bot) std::memset(v, 0, static_cast<size_t>(a.cols) * sizeof(float));
+    }
+    load_flags(a, r, s.flags, s.n);
+    row_pass<true>(a, r, s);
+    std::swap(s.prev, s.cur);
+    std::swap(s.top, s.bot);
+  }
+}
+
+}  // namespace
+
+bool run_normals_block_avx512(const RowKernelArgs& a, int r0, int r1) {
+  static const bool has = __builtin_cpu_supports("avx512f");
+  if (!has || g_force_portable) return false;
+  normals_block(a, r0, r1);
+  return true;
+}
+
+#else
+
+bool run_normals_block_avx512(const RowKernelArgs&, int, int) { return false; }
+
+#endif
+
+}  // namespace dualmap::detail
