@@ -6,13 +6,17 @@
 # Also compares the two ways to avoid oversubscription at -j 2: scan-level parallelism with
 # serial kernels (--backend serial) vs one shared TBB arena (--backend tbb, the kernels'
 # parallel_for inside the batch's capped arena). Every run is under /usr/bin/time -v and nice.
+# The machine is noisy: -j 1, -j 2 (TBB) and -j 2 (serial kernels) run in turn ROUNDS times
+# (default 3) and the ratios are medians of the per-round ratios (each round's runs are
+# seconds apart).
 # Usage: tools/bench_batch.sh [BUILD_DIR=build] [METHOD=cupec] [WORK=/tmp/dualmap_bench_batch]
-#        [SCANS=200]
+#        [SCANS=200] [ROUNDS=3]
 set -euo pipefail
 build=${1:-build}
 method=${2:-cupec}
 work=${3:-/tmp/dualmap_bench_batch}
 scans=${4:-200}
+rounds=${5:-3}
 small=$((scans / 4))
 bin=$(realpath "$build/dualmap")
 mkdir -p "$work/in"
@@ -25,6 +29,10 @@ head -n "$small" "$work/all.txt" > "$work/small.txt"
 
 measure() {  # name list jobs backend
   rm -rf "$work/out_$1"
+  # Start every run with no dirty page cache: otherwise the kernel's flusher writes back the
+  # previous runs' outputs (~1 GB per 200 scans) during this one, on the same two cores, and
+  # the later runs (the -j 2 ones) pay for the earlier runs' writes.
+  sync
   local before after
   before=$(cut -d' ' -f1 /proc/loadavg)
   nice -n 10 /usr/bin/time -v "$bin" batch --list "$2" --method "$method" -j "$3" --backend "$4" \
@@ -45,27 +53,34 @@ measure() {  # name list jobs backend
 }
 echo "dualmap batch benchmark: $scans scans of 181x361, method $method, $(nproc) cores, $(date -u)"
 echo "load at start: $(cat /proc/loadavg)"
-measure j1_tbb "$work/all.txt" 1 tbb
-measure j2_tbb "$work/all.txt" 2 tbb
-measure j2_serial "$work/all.txt" 2 serial
+for k in $(seq 1 "$rounds"); do
+  measure "j1_tbb_$k" "$work/all.txt" 1 tbb
+  measure "j2_tbb_$k" "$work/all.txt" 2 tbb
+  measure "j2_serial_$k" "$work/all.txt" 2 serial
+done
 measure j2_tbb_small "$work/small.txt" 2 tbb
 measure j2_serial_small "$work/small.txt" 2 serial
-python3 - "$work" "$scans" "$small" <<'PY'
-import sys
-w, n, m = sys.argv[1], sys.argv[2], sys.argv[3]
+python3 - "$work" "$scans" "$small" "$rounds" <<'PY'
+import statistics, sys
+w, n, m, rounds = sys.argv[1], sys.argv[2], sys.argv[3], int(sys.argv[4])
 r = lambda k: float(open(f"{w}/{k}").read())
-base = r('j1_tbb.wall')
-print(f"throughput -j 2 (shared TBB arena) / -j 1: {base / r('j2_tbb.wall'):.2f}x  (bar >= 1.7x on 2 cores)")
-print(f"throughput -j 2 (serial kernels)   / -j 1: {base / r('j2_serial.wall'):.2f}x")
-# What -j 2 can reach at best: 2 cores over the cores -j 1 already keeps busy (its kernels'
-# TBB loops run in parallel), times how much CPU a scan costs at -j 1 vs at -j 2.
+med = statistics.median
 for k in ('j2_tbb', 'j2_serial'):
-    share1 = r('j1_tbb.cpu') / base
-    bound = 2.0 / share1 * r('j1_tbb.cpu') / r(f'{k}.cpu')
-    used = r(f'{k}.cpu') / r(f'{k}.wall')
+    label = 'shared TBB arena' if k == 'j2_tbb' else 'serial kernels  '
+    ratios = [r(f'j1_tbb_{i}.wall') / r(f'{k}_{i}.wall') for i in range(1, rounds + 1)]
+    bar = '  (bar >= 1.7x on 2 cores)' if k == 'j2_tbb' else ''
+    print(f"throughput -j 2 ({label}) / -j 1: median {med(ratios):.2f}x over {rounds} rounds "
+          f"({', '.join(f'{x:.2f}' for x in ratios)}){bar}")
+# What -j 2 can reach at best: 2 cores over the cores -j 1 already keeps busy (its kernels'
+# TBB loops run in parallel), times how much CPU a scan costs at -j 1 vs at -j 2 (medians).
+cpu1 = med(r(f'j1_tbb_{i}.cpu') for i in range(1, rounds + 1))
+share1 = med(r(f'j1_tbb_{i}.cpu') / r(f'j1_tbb_{i}.wall') for i in range(1, rounds + 1))
+for k in ('j2_tbb', 'j2_serial'):
+    cpu2 = med(r(f'{k}_{i}.cpu') for i in range(1, rounds + 1))
+    used = med(r(f'{k}_{i}.cpu') / r(f'{k}_{i}.wall') for i in range(1, rounds + 1))
     print(f"{k}: -j 1 uses {share1:.2f} cores, -j 2 {used:.2f} of 2; CPU/scan -j 1 / -j 2 "
-          f"{r('j1_tbb.cpu') / r(f'{k}.cpu'):.3f}; bound on 2 fully used cores {bound:.2f}x")
-print(f"peak RSS {n} / {m} scans, -j 2 tbb:    {r('j2_tbb.rss') / r('j2_tbb_small.rss'):.2f}  (flat = ~1.0)")
-print(f"peak RSS {n} / {m} scans, -j 2 serial: {r('j2_serial.rss') / r('j2_serial_small.rss'):.2f}")
+          f"{cpu1 / cpu2:.3f}; bound on 2 fully used cores {2.0 / share1 * cpu1 / cpu2:.2f}x")
+print(f"peak RSS {n} / {m} scans, -j 2 tbb:    {r('j2_tbb_1.rss') / r('j2_tbb_small.rss'):.2f}  (flat = ~1.0)")
+print(f"peak RSS {n} / {m} scans, -j 2 serial: {r('j2_serial_1.rss') / r('j2_serial_small.rss'):.2f}")
 PY
 echo "load at end: $(cat /proc/loadavg)"
