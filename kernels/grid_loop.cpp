@@ -26,11 +26,17 @@ tbb::task_arena& arena_for(int threads) {
 int rows_per_block(const Exec& exec, int rows, int cols) {
   const int threads = thread_count(exec);
   if (exec.backend == Backend::Serial || threads == 1) return rows;
+  // Blocks of ~16k points or more, at most 4 per thread, and a multiple of the thread count
+  // once there are enough for every thread (5 blocks on 2 threads would leave one thread
+  // a block longer than the other: 226x360 ran at 1.55x serial, 4 blocks at 1.8x).
   const long long min_points = 16384;
-  const int min_rows = static_cast<int>((min_points + cols - 1) / cols);
-  const int by_threads = (rows + 4 * threads - 1) / (4 * threads);
-  const int per = by_threads > min_rows ? by_threads : min_rows;
-  return per < 1 ? 1 : per;
+  const long long points = static_cast<long long>(rows) * cols;
+  long long blocks = (points + min_points / 2) / min_points;  // nearest
+  if (blocks > 4LL * threads) blocks = 4LL * threads;
+  if (blocks >= threads) blocks -= blocks % threads;
+  if (blocks < 1) blocks = 1;
+  if (blocks > rows) blocks = rows;
+  return static_cast<int>((rows + blocks - 1) / blocks);
 }
 
 void run_blocks(const Exec& exec, int blocks, void (*body)(void*, int), void* ctx) {

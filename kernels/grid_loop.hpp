@@ -17,7 +17,8 @@ namespace dualmap::detail {
 void run_blocks(const Exec& exec, int blocks, void (*body)(void*, int), void* ctx);
 
 /// Rows per block for a grid of `rows` rows of `cols` points on exec: one block serially,
-/// else about 4 blocks per thread and at least ~16k points per block.
+/// else blocks of ~16k points or more, at most 4 per thread, a multiple of the thread count
+/// when there are at least as many blocks as threads.
 int rows_per_block(const Exec& exec, int rows, int cols);
 
 /// f(r0, r1) for consecutive row blocks [r0, r1) covering [0, rows).

@@ -46,48 +46,46 @@ struct Weight16 {
   __m512 f[7];  // tx, ty, tz, ux, uy, uz, count
 };
 
-/// The weights of one cell row, index c holding cell c, with 16 zeros before index 0 (the
-/// cells left of column 0): 14 fields (upper triangle 0..6, lower 7..13) of `stride` floats,
-/// each 64-byte aligned.
-struct CellRow16 {
-  float* f;
-  size_t stride;
-  float* at(int field) const { return f + static_cast<size_t>(field) * stride + kLanes; }
-};
+/// Scratch rows are chunk-major (16 columns per chunk, the fields of a chunk side by side), so
+/// that every access of the loop is one pointer plus a constant offset:
+///  - a vertex row: chunk j at v + 48 j holds x, y, z of columns 16 j .. 16 j + 15; one zero
+///    chunk after the last (read as the right neighbour of the last column);
+///  - a cell row: chunk j at w + 224 j holds the 14 weight fields (upper triangle 0..6, lower
+///    7..13) of cells 16 j .. 16 j + 15; one zero chunk before chunk 0 (the cells left of
+///    column 0), so w points at chunk 0.
+constexpr size_t kVertexChunk = 3 * kLanes;
+constexpr size_t kCellChunk = 14 * kLanes;
 
-/// Per-thread scratch: two SoA vertex rows, two cell rows, a flag row.
+/// Per-thread scratch: two vertex rows, two cell rows, a flag row.
 struct Scratch16 {
   std::vector<float> store;
   std::vector<uint8_t> flags_store;
-  float* top[3];
-  float* bot[3];
-  CellRow16 prev, cur;
+  float* top;
+  float* bot;
+  float* prev;
+  float* cur;
   uint8_t* flags;
-  size_t n;
+  size_t chunks;  // ceil(cols / 16)
+  size_t flag_bytes;
 
   void prepare(int cols) {
-    n = row_field_stride(cols);
-    const size_t cell_stride = row_field_stride(cols + static_cast<int>(kLanes));
-    const size_t need = 6 * n + 2 * 14 * cell_stride + 16;
+    chunks = (static_cast<size_t>(cols) + kLanes - 1) / kLanes;
+    const size_t vertex_row = (chunks + 1) * kVertexChunk, cell_row = (chunks + 1) * kCellChunk;
+    const size_t need = 2 * vertex_row + 2 * cell_row + kLanes;
     if (store.size() < need) store.resize(need);
-    if (flags_store.size() < n) flags_store.resize(n);
+    flag_bytes = chunks * kLanes + kLanes;
+    if (flags_store.size() < flag_bytes) flags_store.resize(flag_bytes);
     float* p = store.data();
     while (reinterpret_cast<uintptr_t>(p) % 64 != 0) ++p;
-    for (float*& r : top) r = p, p += n;
-    for (float*& r : bot) r = p, p += n;
-    prev = {p, cell_stride};
-    p += 14 * cell_stride;
-    cur = {p, cell_stride};
-    p += 14 * cell_stride;
+    top = p, p += vertex_row;
+    bot = p, p += vertex_row;
+    prev = p + kCellChunk, p += cell_row;
+    cur = p + kCellChunk, p += cell_row;
     flags = flags_store.data();
-    // Columns >= cols of the vertex rows are read by the last chunk (its lanes past the row
-    // end, never stored): zeros, so every lane computes on finite values.
-    for (float* r : top) std::memset(r + cols, 0, (n - static_cast<size_t>(cols)) * sizeof(float));
-    for (float* r : bot) std::memset(r + cols, 0, (n - static_cast<size_t>(cols)) * sizeof(float));
-    for (int k = 0; k < 14; ++k) {
-      std::memset(prev.at(k) - kLanes, 0, kLanes * sizeof(float));
-      std::memset(cur.at(k) - kLanes, 0, kLanes * sizeof(float));
-    }
+    // Lanes past the row end are read (never stored): zeros, so every lane stays finite.
+    std::memset(top, 0, 2 * vertex_row * sizeof(float));
+    std::memset(prev - kCellChunk, 0, kCellChunk * sizeof(float));
+    std::memset(cur - kCellChunk, 0, kCellChunk * sizeof(float));
   }
 };
 
@@ -99,7 +97,7 @@ Scratch16& scratch16(int cols) {
 
 /// The flags of cell row r: the mesh's, with the last column and the padding zero (no cell:
 /// normal_triangle never counts it); all zero for the last row (no row below).
-void load_flags(const RowKernelArgs& a, int r, uint8_t* flags, size_t n) {
+void load_flags(const RowKernelArgs& a, int r, uint8_t* flags, size_t n) {  // n = flag_bytes
   const size_t cols = static_cast<size_t>(a.cols);
   const size_t used = r + 1 < a.rows && cols > 1 ? cols - 1 : 0;
   std::memcpy(flags, a.tri + static_cast<size_t>(r) * cols, used);
@@ -189,27 +187,36 @@ DUALMAP_AVX512 inline void interleave_store(float* p, __m512 x, __m512 y, __m512
   }
 }
 
-/// Vertex row r of the scan into SoA rows v[0..2] (x, y, z).
-DUALMAP_AVX512 void load_row(const RowKernelArgs& a, int r, float* const* v) {
+/// Vertex row r of the scan into the chunk-major vertex row v; lanes past the row end zero.
+DUALMAP_AVX512 void load_row(const RowKernelArgs& a, int r, float* v) {
   const size_t cols = static_cast<size_t>(a.cols);
   const float* p = a.xyz + 3 * static_cast<size_t>(r) * cols;
   size_t c = 0;
-  for (; c + kLanes <= cols; c += kLanes) {
+  for (; c + kLanes <= cols; c += kLanes, v += kVertexChunk) {
     __m512 x, y, z;
     deinterleave(p + 3 * c, x, y, z);
-    _mm512_store_ps(v[0] + c, x);
-    _mm512_store_ps(v[1] + c, y);
-    _mm512_store_ps(v[2] + c, z);
+    _mm512_store_ps(v, x);
+    _mm512_store_ps(v + kLanes, y);
+    _mm512_store_ps(v + 2 * kLanes, z);
   }
-  for (; c < cols; ++c)
-    for (int k = 0; k < 3; ++k) v[k][c] = p[3 * c + k];
+  if (c < cols) {
+    std::memset(v, 0, kVertexChunk * sizeof(float));
+    for (size_t l = 0; c + l < cols; ++l)
+      for (size_t k = 0; k < 3; ++k) v[k * kLanes + l] = p[3 * (c + l) + k];
+  }
 }
 
-/// The values of cells c - 1 .. c + 14 given those of cells c .. c + 15 (v) and the cell row
-/// `row` at c (row[-16..-1] are cells c - 16 .. c - 1: aligned, already stored).
-DUALMAP_AVX512 inline __m512 left_neighbour(__m512 v, const float* row) {
-  return _mm512_castsi512_ps(_mm512_alignr_epi32(
-      _mm512_castps_si512(v), _mm512_castps_si512(_mm512_load_ps(row - kLanes)), 15));
+/// A zero vertex row (below the last row).
+void zero_row(float* v, size_t chunks) { std::memset(v, 0, chunks * kVertexChunk * sizeof(float)); }
+
+/// Lanes 1..15 of v, then lane 0 of next: the right neighbours of v's 16 columns.
+DUALMAP_AVX512 inline __m512 right_of(__m512 v, __m512 next) {
+  return _mm512_castsi512_ps(_mm512_alignr_epi32(_mm512_castps_si512(next), _mm512_castps_si512(v), 1));
+}
+
+/// Lane 15 of before, then lanes 0..14 of v: the left neighbours of v's 16 columns.
+DUALMAP_AVX512 inline __m512 left_of(__m512 v, __m512 before) {
+  return _mm512_castsi512_ps(_mm512_alignr_epi32(_mm512_castps_si512(v), _mm512_castps_si512(before), 15));
 }
 
 /// Cells [0, cols) of the cell row between vertex rows top and bot into `cur`, and
@@ -225,19 +232,27 @@ DUALMAP_AVX512 void row_pass(const RowKernelArgs& a, int r, Scratch16& s) {
   const char* ahead = r + 2 < a.rows ? reinterpret_cast<const char*>(
                                            a.xyz + 3 * static_cast<size_t>(r + 2) * cols)
                                      : nullptr;
-  for (size_t c = 0; c < cols; c += kLanes) {
+  const float* top = s.top;
+  const float* bot = s.bot;
+  const float* prev = s.prev;
+  float* cur = s.cur;
+  for (size_t c = 0; c < cols; c += kLanes, top += kVertexChunk, bot += kVertexChunk,
+              prev += kCellChunk, cur += kCellChunk) {
     if (ahead)  // the points of row r + 2, loaded two passes later: 16 points, 3 lines
       for (int line = 0; line < 3; ++line) __builtin_prefetch(ahead + 12 * c + 64 * line, 0, 3);
     // Cell c of each lane: corners p00 = top c, p01 = top c + 1, p10 = bot c, p11 = bot c + 1.
-    const __m512 x00 = _mm512_load_ps(s.top[0] + c), y00 = _mm512_load_ps(s.top[1] + c),
-                 z00 = _mm512_load_ps(s.top[2] + c);
-    const __m512 x01 = _mm512_loadu_ps(s.top[0] + c + 1), y01 = _mm512_loadu_ps(s.top[1] + c + 1),
-                 z01 = _mm512_loadu_ps(s.top[2] + c + 1);
-    const __m512 x10 = _mm512_load_ps(s.bot[0] + c), y10 = _mm512_load_ps(s.bot[1] + c),
-                 z10 = _mm512_load_ps(s.bot[2] + c);
-    const __m512 x11 = _mm512_loadu_ps(s.bot[0] + c + 1), y11 = _mm512_loadu_ps(s.bot[1] + c + 1),
-                 z11 = _mm512_loadu_ps(s.bot[2] + c + 1);
-    const __m512i fl = _mm512_cvtepu8_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(s.flags + c)));
+    const __m512 x00 = _mm512_load_ps(top), y00 = _mm512_load_ps(top + kLanes),
+                 z00 = _mm512_load_ps(top + 2 * kLanes);
+    const __m512 x01 = right_of(x00, _mm512_load_ps(top + kVertexChunk)),
+                 y01 = right_of(y00, _mm512_load_ps(top + kVertexChunk + kLanes)),
+                 z01 = right_of(z00, _mm512_load_ps(top + kVertexChunk + 2 * kLanes));
+    const __m512 x10 = _mm512_load_ps(bot), y10 = _mm512_load_ps(bot + kLanes),
+                 z10 = _mm512_load_ps(bot + 2 * kLanes);
+    const __m512 x11 = right_of(x10, _mm512_load_ps(bot + kVertexChunk)),
+                 y11 = right_of(y10, _mm512_load_ps(bot + kVertexChunk + kLanes)),
+                 z11 = right_of(z10, _mm512_load_ps(bot + kVertexChunk + 2 * kLanes));
+    const __m512i fl =
+        _mm512_cvtepu8_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(s.flags + c)));
     const __mmask16 up_ok = _mm512_test_epi32_mask(fl, _mm512_set1_epi32(int(gpu::kMeshTriUpper)));
     const __mmask16 lo_ok = _mm512_test_epi32_mask(fl, _mm512_set1_epi32(int(gpu::kMeshTriLower)));
     // cell_triangle_cross: upper cross(p01 - p00, p11 - p00), lower cross(p11 - p00, p10 - p00).
@@ -248,22 +263,23 @@ DUALMAP_AVX512 void row_pass(const RowKernelArgs& a, int r, Scratch16& s) {
                                sub(mul(ax, dy), mul(ay, dx)), up_ok);
     const Weight16 lo = weight(sub(mul(dy, bz), mul(dz, by)), sub(mul(dz, bx), mul(dx, bz)),
                                sub(mul(dx, by), mul(dy, bx)), lo_ok);
-    for (int k = 0; k < 7; ++k) {
-      _mm512_store_ps(s.cur.at(k) + c, up.f[k]);
-      _mm512_store_ps(s.cur.at(7 + k) + c, lo.f[k]);
+    for (size_t k = 0; k < 7; ++k) {
+      _mm512_store_ps(cur + k * kLanes, up.f[k]);
+      _mm512_store_ps(cur + (7 + k) * kLanes, lo.f[k]);
     }
     if constexpr (kNormals) {
       // normal_triangle's six terms from +0: cur cell c upper, lower; cur cell c - 1 upper;
       // prev cell c lower; prev cell c - 1 upper, lower.
       __m512 sum[7];
-      for (int k = 0; k < 7; ++k) {
-        const __m512 prev_lo = _mm512_load_ps(s.prev.at(7 + k) + c);
+      for (size_t k = 0; k < 7; ++k) {
+        const size_t u = k * kLanes, l = (7 + k) * kLanes;  // upper, lower field k in a chunk
+        const __m512 prev_lo = _mm512_load_ps(prev + l);
         __m512 x = add(zero, up.f[k]);
         x = add(x, lo.f[k]);
-        x = add(x, left_neighbour(up.f[k], s.cur.at(k) + c));
+        x = add(x, left_of(up.f[k], _mm512_load_ps(cur - kCellChunk + u)));
         x = add(x, prev_lo);
-        x = add(x, left_neighbour(_mm512_load_ps(s.prev.at(k) + c), s.prev.at(k) + c));
-        x = add(x, left_neighbour(prev_lo, s.prev.at(7 + k) + c));
+        x = add(x, left_of(_mm512_load_ps(prev + u), _mm512_load_ps(prev - kCellChunk + u)));
+        x = add(x, left_of(prev_lo, _mm512_load_ps(prev - kCellChunk + l)));
         sum[k] = x;
       }
       // normal_from_sums at p = p00.
@@ -293,21 +309,20 @@ DUALMAP_AVX512 void normals_block(const RowKernelArgs& a, int r0, int r1) {
   if (r0 > 0) {  // cell row r0 - 1 (read by vertex row r0) into prev, as cur then swapped
     load_row(a, r0 - 1, s.top);
     load_row(a, r0, s.bot);
-    load_flags(a, r0 - 1, s.flags, s.n);
+    load_flags(a, r0 - 1, s.flags, s.flag_bytes);
     row_pass<false>(a, r0 - 1, s);
     std::swap(s.prev, s.cur);
     std::swap(s.top, s.bot);
   } else {
-    for (int k = 0; k < 14; ++k) std::memset(s.prev.at(k), 0, static_cast<size_t>(a.cols) * sizeof(float));
+    std::memset(s.prev, 0, s.chunks * kCellChunk * sizeof(float));
     load_row(a, r0, s.top);
   }
   for (int r = r0; r < r1; ++r) {
-    if (r + 1 < a.rows) {
+    if (r + 1 < a.rows)
       load_row(a, r + 1, s.bot);
-    } else {
-      for (float* v : s.bot) std::memset(v, 0, static_cast<size_t>(a.cols) * sizeof(float));
-    }
-    load_flags(a, r, s.flags, s.n);
+    else
+      zero_row(s.bot, s.chunks);
+    load_flags(a, r, s.flags, s.flag_bytes);
     row_pass<true>(a, r, s);
     std::swap(s.prev, s.cur);
     std::swap(s.top, s.bot);
