@@ -89,30 +89,28 @@ std::vector<uint64_t> probe_codes(size_t n) {
   return codes;
 }
 
-void BM_OursFind(benchmark::State& state) {
+/// Random finds of the room's keys (half of them in the tree) through kFind, one of Octree's
+/// lookups by Morton code (a template argument: the call inlines as a direct one would).
+template <uint32_t (Octree::*kFind)(uint64_t) const>
+void run_finds(benchmark::State& state) {
   Octree tree(OctreeGrid{kRes, 16});
   insert_rays(Exec{Backend::Tbb, 2}, tree, scan_rays(), kMaxRange);
   const auto codes = probe_codes(1 << 16);
   size_t i = 0, found = 0;
   for (auto _ : state) {
-    found += tree.find_code(codes[i++ & 0xffff]) != Octree::kNone;
+    found += (tree.*kFind)(codes[i++ & 0xffff]) != Octree::kNone;
   }
   benchmark::DoNotOptimize(found);
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
   state.counters["hit_fraction"] = 0.5;
 }
 
+/// find_code: the level index's hash probe on the code's prefix, then a few child lookups.
+void BM_OursFind(benchmark::State& state) { run_finds<&Octree::find_code>(state); }
+
 /// The paper's L-step descent from the root, on the same keys.
 void BM_OursFindDescent(benchmark::State& state) {
-  Octree tree(OctreeGrid{kRes, 16});
-  insert_rays(Exec{Backend::Tbb, 2}, tree, scan_rays(), kMaxRange);
-  const auto codes = probe_codes(1 << 16);
-  size_t i = 0, found = 0;
-  for (auto _ : state) {
-    found += tree.find_code_descent(codes[i++ & 0xffff]) != Octree::kNone;
-  }
-  benchmark::DoNotOptimize(found);
-  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
+  run_finds<&Octree::find_code_descent>(state);
 }
 
 #ifdef DUALMAP_HAVE_OCTOMAP
