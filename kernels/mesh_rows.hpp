@@ -40,16 +40,6 @@ struct RowKernelArgs {
   float* planarity = nullptr;    // 1 per vertex, written (*Normals*)
 };
 
-/// Floats between consecutive fields of the row loops' scratch rows: at least cols + 1, a
-/// whole number of 64-byte lines, and never a multiple of 4 KiB, so that the fields one loop
-/// streams through do not share their low 12 address bits (a store to one would then stall the
-/// loads of the others: 4K aliasing; at 2048 columns this cost a quarter of the kernel's time).
-inline size_t row_field_stride(int cols) {
-  size_t n = (static_cast<size_t>(cols) + 1 + 15) / 16 * 16 + 16;
-  if (n % 1024 == 0) n += 16;
-  return n;
-}
-
 /// Asks for the points of columns [c0, c1) of row r, which a row loop reads one row later:
 /// the hardware prefetcher alone leaves the loops waiting on memory for big scans.
 inline void prefetch_row_points(const RowKernelArgs& a, int r, size_t c0, size_t c1) {

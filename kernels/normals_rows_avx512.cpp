@@ -2,9 +2,10 @@
 // (RowMode::NormalsFromMesh; see kernels/mesh_rows.hpp). The portable row loop
 // (kernels/mesh_rows.cpp) makes one pass over L1 scratch per quantity so that the compiler
 // vectorizes each; here one pass per 16 vertices does it all in registers: the two cross
-// products of each cell, their triangle_weight, the six-term sums of normal_triangle (cell
-// c - 1 of the current cell row by a lane shift of the previous 16 cells, not a reload) and
-// normal_from_sums. Only the finished weights of a cell row are stored, for the next vertex row.
+// products of each cell, their triangle_weight, the six-term sums of normal_triangle (the
+// neighbours at c + 1 and c - 1 by a lane shift across two aligned 16-column chunks, no
+// unaligned loads) and normal_from_sums. Only the finished weights of a cell row are stored:
+// for the next 16 columns (their cell c - 1) and the next vertex row.
 //
 // Bit for bit the element functions of kernels/normals_element.hpp: the same IEEE operations
 // in the same order (mul, add, sub, div and sqrt are correctly rounded at any width; no FMA:
@@ -229,17 +230,13 @@ DUALMAP_AVX512 void row_pass(const RowKernelArgs& a, int r, Scratch16& s) {
   const __m512 nan = _mm512_set1_ps(__builtin_nanf(""));
   const __m512 ox = _mm512_set1_ps(a.origin.x), oy = _mm512_set1_ps(a.origin.y),
                oz = _mm512_set1_ps(a.origin.z);
-  const char* ahead = r + 2 < a.rows ? reinterpret_cast<const char*>(
-                                           a.xyz + 3 * static_cast<size_t>(r + 2) * cols)
-                                     : nullptr;
   const float* top = s.top;
   const float* bot = s.bot;
   const float* prev = s.prev;
   float* cur = s.cur;
   for (size_t c = 0; c < cols; c += kLanes, top += kVertexChunk, bot += kVertexChunk,
               prev += kCellChunk, cur += kCellChunk) {
-    if (ahead)  // the points of row r + 2, loaded two passes later: 16 points, 3 lines
-      for (int line = 0; line < 3; ++line) __builtin_prefetch(ahead + 12 * c + 64 * line, 0, 3);
+    if (r + 2 < a.rows) prefetch_row_points(a, r + 2, c, c + kLanes);  // loaded 2 rows later
     // Cell c of each lane: corners p00 = top c, p01 = top c + 1, p10 = bot c, p11 = bot c + 1.
     const __m512 x00 = _mm512_load_ps(top), y00 = _mm512_load_ps(top + kLanes),
                  z00 = _mm512_load_ps(top + 2 * kLanes);
