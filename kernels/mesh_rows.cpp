@@ -1,6 +1,7 @@
 // CPU row loops of kernels "mesh" and "normals" (Triangle); see kernels/mesh_rows.hpp.
 #include "kernels/mesh_rows.hpp"
 
+#include "kernels/cpu_clones.hpp"
 #include "kernels/normals_rows_simd.hpp"
 
 #include <cstring>
@@ -337,32 +338,14 @@ RowKernelArgs row_kernel_args(const Scan& scan, const gpu::MeshParamsGpu& prm) {
   return a;
 }
 
-// One clone per instruction set, picked at load time (ifunc): AVX2 where the CPU has it. The
-// results do not depend on the clone: the same IEEE operations (add, mul, div, sqrt are
-// correctly rounded at any vector width; -ffp-contract=off keeps FMA out).
-// Not under a sanitizer: the ifunc resolver runs during relocation, before the sanitizer's
-// runtime is set up, and its instrumented entry crashes there (seen with clang 14 TSan).
-#if defined(__has_feature)
-#if __has_feature(thread_sanitizer) || __has_feature(address_sanitizer)
-#define DUALMAP_NO_IFUNC 1
-#endif
-#endif
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define DUALMAP_NO_IFUNC 1
-#endif
-#ifdef DUALMAP_NO_IFUNC
-#define DUALMAP_ROW_CLONES
-#else
-#define DUALMAP_ROW_CLONES [[gnu::target_clones("arch=x86-64-v4", "avx2", "default")]]
-#endif
-
-DUALMAP_ROW_CLONES void run_mesh_block(const RowKernelArgs& a, int r0, int r1) {
+// One clone per instruction set (kernels/cpu_clones.hpp).
+DUALMAP_CPU_CLONES void run_mesh_block(const RowKernelArgs& a, int r0, int r1) {
   run_block<RowMode::Mesh>(a, r0, r1);
 }
-DUALMAP_ROW_CLONES void run_fused_block(const RowKernelArgs& a, int r0, int r1) {
+DUALMAP_CPU_CLONES void run_fused_block(const RowKernelArgs& a, int r0, int r1) {
   run_block<RowMode::MeshAndNormals>(a, r0, r1);
 }
-DUALMAP_ROW_CLONES void run_normals_block(const RowKernelArgs& a, int r0, int r1) {
+DUALMAP_CPU_CLONES void run_normals_block(const RowKernelArgs& a, int r0, int r1) {
   run_block<RowMode::NormalsFromMesh>(a, r0, r1);
 }
 

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "host/core/error.hpp"
+#include "kernels/cpu_clones.hpp"
 #include "kernels/grid_loop.hpp"
 #if DUALMAP_HAVE_VULKAN
 #include "kernels/vulkan/kernels.hpp"
@@ -58,11 +59,6 @@ OctreeKeyParams make_key_params(const OctreeGrid& grid, double max_range, size_t
 
 namespace {
 
-/// octree_keys::point_code of points [b, e) into code, and their outside / invalid counts, in
-/// a form GCC vectorizes: no branch, no libm (point_code's short-circuit becomes masks; a
-/// coordinate outside the cube is replaced by 0 before the conversion to int, so the
-/// conversion never overflows). Same codes as point_code, bit for bit (test
-/// OctreeKeys.PointKeysEqualElementFunction): the same double products and comparisons.
 /// One axis of point_code: the key of coordinate f (coord_to_key) and whether it is inside,
 /// branch-free: an outside (or NaN) coordinate is replaced by 0 before the conversion to int,
 /// so the conversion never overflows; floor is truncation corrected for negatives.
@@ -111,20 +107,9 @@ namespace {
   invalid = static_cast<size_t>(n_bad);
 }
 
-/// point_codes_range compiled for AVX-512 / AVX2 where the CPU has them (ifunc), as the mesh
-/// row loops (kernels/mesh_rows.cpp): integer and IEEE double operations, the same results on
-/// every clone.
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define DUALMAP_KEY_CLONES
-#elif defined(__has_feature)
-#if __has_feature(thread_sanitizer) || __has_feature(address_sanitizer)
-#define DUALMAP_KEY_CLONES
-#endif
-#endif
-#ifndef DUALMAP_KEY_CLONES
-#define DUALMAP_KEY_CLONES [[gnu::target_clones("arch=x86-64-v4", "avx2", "default")]]
-#endif
-DUALMAP_KEY_CLONES void point_codes_block(const OctreeKeyParams& p, const float* xyz, size_t b,
+/// point_codes_range compiled for AVX-512 / AVX2 where the CPU has them (kernels/cpu_clones.hpp):
+/// integer and IEEE double operations, the same results on every clone.
+DUALMAP_CPU_CLONES void point_codes_block(const OctreeKeyParams& p, const float* xyz, size_t b,
                                           size_t e, uint64_t* code, size_t* outside,
                                           size_t* invalid) {
   point_codes_range(p, xyz, b, e, code, *outside, *invalid);
