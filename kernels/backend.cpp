@@ -3,7 +3,9 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <memory>
 #include <thread>
+#include <vector>
 
 #include "host/core/error.hpp"
 
@@ -44,6 +46,14 @@ void openmp_for(size_t n, int threads, void (*body)(void*, size_t, size_t), void
     const size_t e = std::min(n, b + static_cast<size_t>(chunk));
     body(ctx, b, e);
   }
+}
+
+tbb::task_arena& tbb_arena(int threads) {
+  static thread_local std::vector<std::unique_ptr<tbb::task_arena>> arenas;
+  const size_t k = static_cast<size_t>(std::max(threads, 1));
+  if (arenas.size() <= k) arenas.resize(k + 1);
+  if (!arenas[k]) arenas[k] = std::make_unique<tbb::task_arena>(static_cast<int>(k));
+  return *arenas[k];
 }
 }  // namespace detail
 

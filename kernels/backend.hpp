@@ -29,7 +29,13 @@ int thread_count(const Exec& exec);
 
 namespace detail {
 void openmp_for(size_t n, int threads, void (*body)(void*, size_t, size_t), void* ctx);
-}
+/// The TBB arena of `threads` (>= 1) threads that parallel_for uses on the calling thread:
+/// created on this thread's first call with that count and kept until the thread ends (an
+/// arena made per call cost more than a short loop: its worker had often not joined before the
+/// loop was over). Threads that call parallel_for concurrently keep arenas of their own, as
+/// they had with an arena per call.
+tbb::task_arena& tbb_arena(int threads);
+}  // namespace detail
 
 /// Runs f(begin, end) over [0, n) split into chunks, on exec's CPU back-end.
 /// The split never changes what is computed: f must write only the outputs of its own indices.
@@ -45,8 +51,7 @@ void parallel_for_chunks(const Exec& exec, size_t n, F&& f) {
     auto trampoline = [](void* ctx, size_t b, size_t e) { (*static_cast<F*>(ctx))(b, e); };
     detail::openmp_for(n, threads, trampoline, &f);
   } else {
-    tbb::task_arena arena(threads);
-    arena.execute([&] {
+    detail::tbb_arena(threads).execute([&] {
       tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1024),
                         [&](const tbb::blocked_range<size_t>& r) { f(r.begin(), r.end()); });
     });
