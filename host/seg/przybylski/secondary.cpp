@@ -1,5 +1,6 @@
 // Stage 4 of Przybylski & Putz §3: secondary segmentation (growth of the accepted segments by
 // the point-plane distance) and resegmentation by segment index.
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstring>
@@ -141,57 +142,97 @@ void secondary_segmentation(const Exec& exec, const Scan& scan, const Mesh& mesh
     }
   });
   // Owner of each point: the claiming segment with the closest plane (on an exact tie the lower
-  // index keeps it).
+  // index keeps it). One work item per point also sets up the resegmentation's buffers:
+  // left[i], the owner of point i while it is in no piece yet, then 0 (one load per test), and
+  // out[i], the piece it ends in (none yet).
   ws.owner.resize(n);
+  ws.left.resize(n);
+  ws.out.resize(n);
   int32_t* const owner = ws.owner.data();
-  for (size_t i = 0; i < n; ++i)
-    owner[i] = best[i] == std::numeric_limits<uint64_t>::max()
-                   ? 0
-                   : static_cast<int32_t>(best[i] & 0xffffffffu) + 1;
+  int32_t* const left = ws.left.data();
+  int32_t* const out = ws.out.data();
+  parallel_for(exec, n, [&](size_t i) {
+    const int32_t o = best[i] == std::numeric_limits<uint64_t>::max()
+                          ? 0
+                          : static_cast<int32_t>(best[i] & 0xffffffffu) + 1;
+    owner[i] = o;
+    left[i] = o;
+    out[i] = 0;
+  });
   // Resegmentation: growth over neighbours with the same owner index, so that every segment is
   // one connected set. Each piece keeps its parent's plane; pieces too small to have been
   // accepted in stage 3 are dropped.
-  ws.out.assign(n, 0);
-  int32_t* const out = ws.out.data();
+  // A growth only walks points of one owner and only takes points no earlier growth of that
+  // owner took, so the pieces of each owner are found on their own, one task per owner, from
+  // its points in index order; the pieces of all owners, in the order of their seeds, are then
+  // the pieces of one scan-wide pass over the seeds in index order.
+  const SegmentPoints by_owner = group_by_label(ws.owner, count);
+  struct Piece {
+    uint32_t seed, begin, end;  ///< first point; its points are piece_points[begin, end)
+    int32_t parent;
+  };
+  std::vector<std::vector<Piece>> owner_pieces(static_cast<size_t>(count));
+  if (ws.queue.size() != n) ws.queue.resize(n);
+  uint32_t* const queue = ws.queue.data();
+  uint32_t* const piece_points = queue;  // each owner's points fill its range of by_owner
+  parallel_for_tasks(exec, static_cast<size_t>(count), [&](size_t k) {
+    const int32_t parent = static_cast<int32_t>(k) + 1;
+    const uint32_t base = by_owner.offset[k];
+    uint32_t* const q = piece_points + base;
+    size_t tail = 0;
+    for (uint32_t m = by_owner.offset[k]; m < by_owner.offset[k + 1]; ++m) {
+      const uint32_t seed = by_owner.index[m];
+      if (left[seed] == 0) continue;
+      const size_t first = tail;
+      q[tail++] = seed;
+      left[seed] = 0;
+      for (size_t head = first; head < tail; ++head) {
+        const size_t cur = q[head];
+        for_each_masked(steps, cur, near[cur], [&](size_t nb) {
+          if (owner[nb] != parent || left[nb] == 0) return;  // left[]: own points only
+          left[nb] = 0;
+          q[tail++] = static_cast<uint32_t>(nb);
+        });
+      }
+      owner_pieces[k].push_back({seed, static_cast<uint32_t>(base + first),
+                                 static_cast<uint32_t>(base + tail), parent});
+    }
+  });
+  std::vector<Piece> pieces;
+  for (const std::vector<Piece>& list : owner_pieces) pieces.insert(pieces.end(), list.begin(), list.end());
+  std::sort(pieces.begin(), pieces.end(),
+            [](const Piece& a, const Piece& b) { return a.seed < b.seed; });
   std::vector<Plane> out_planes;
   std::vector<uint32_t> out_parent;
-  // left[i]: owner of point i while it is in no piece yet, then 0 (one load per test).
-  ws.left.assign(owner, owner + n);
-  int32_t* const left = ws.left.data();
-  if (ws.queue.size() != n) ws.queue.resize(n);
-  uint32_t* const queue = ws.queue.data();  // a point enters at most once per growth
-  for (size_t seed = 0; seed < n; ++seed) {
-    if (left[seed] == 0) continue;
-    const int32_t parent = left[seed];
-    size_t tail = 0;
-    queue[tail++] = static_cast<uint32_t>(seed);
-    left[seed] = 0;
-    for (size_t head = 0; head < tail; ++head) {
-      const size_t cur = queue[head];
-      for_each_masked(steps, cur, near[cur], [&](size_t nb) {
-        if (left[nb] != parent) return;
-        left[nb] = 0;
-        queue[tail++] = static_cast<uint32_t>(nb);
-      });
-    }
-    if (static_cast<int>(tail) <= params.min_points) continue;
-    out_planes.push_back(planes[parent - 1]);
-    out_parent.push_back(static_cast<uint32_t>(parent - 1));
-    const int32_t id = static_cast<int32_t>(out_planes.size());
-    for (size_t q = 0; q < tail; ++q) out[queue[q]] = id;
+  std::vector<Piece> kept;
+  for (const Piece& piece : pieces) {
+    if (static_cast<int>(piece.end - piece.begin) <= params.min_points) continue;
+    out_planes.push_back(planes[piece.parent - 1]);
+    out_parent.push_back(static_cast<uint32_t>(piece.parent - 1));
+    kept.push_back(piece);
   }
+  parallel_for_tasks(exec, kept.size(), [&](size_t j) {
+    for (uint32_t q = kept[j].begin; q < kept[j].end; ++q)
+      out[piece_points[q]] = static_cast<int32_t>(j) + 1;
+  });
   // Pieces too small to keep are often speckle where two nearly coplanar planes of one surface
   // both grew (the closer one wins point by point): their points join an adjacent kept segment
   // instead, by one more distance-limited growth from all kept segments (breadth-first, seeds
   // in index order), so no hole is left and every segment stays connected.
   // Only kept points beside such a point can take any (out[] only fills, so a kept point with
   // none beside it now never gets one): the growth from them alone is the same growth.
+  // Whether each point feeds it, one work item per point (inner[] is free again), then the
+  // feeding points in index order.
+  parallel_for(exec, n, [&](size_t i) {
+    bool feeds = false;
+    if (out[i] > 0)
+      for_each_masked(steps, i, near[i], [&](size_t nb) { feeds |= out[nb] == 0 && owner[nb] != 0; });
+    inner[i] = feeds;
+  });
   size_t tail = 0;
   for (size_t i = 0; i < n; ++i) {
-    if (out[i] <= 0) continue;
-    bool feeds = false;
-    for_each_masked(steps, i, near[i], [&](size_t nb) { feeds |= out[nb] == 0 && owner[nb] != 0; });
-    if (feeds) queue[tail++] = static_cast<uint32_t>(i);
+    queue[tail] = static_cast<uint32_t>(i);
+    tail += inner[i];
   }
   for (size_t head = 0; head < tail; ++head) {
     const size_t cur = queue[head];
@@ -204,7 +245,7 @@ void secondary_segmentation(const Exec& exec, const Scan& scan, const Mesh& mesh
       queue[tail++] = static_cast<uint32_t>(nb);
     });
   }
-  label.assign(out, out + n);
+  label.swap(ws.out);  // ws.out keeps the old labels' buffer for the next call
   planes = std::move(out_planes);
 }
 
