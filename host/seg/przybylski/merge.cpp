@@ -5,7 +5,9 @@
 #include <unordered_map>
 
 #include "host/seg/przybylski/neighbours.hpp"
+#include "host/seg/przybylski/segment_points.hpp"
 #include "host/seg/przybylski/stages.hpp"
+#include "host/seg/przybylski/tasks.hpp"
 
 namespace dualmap::przybylski {
 namespace {
@@ -57,8 +59,10 @@ std::vector<std::vector<int>> segment_adjacency(const Mesh& mesh,
 
 std::vector<std::vector<int>> segment_adjacency(const Exec& exec, const Mesh& mesh,
                                                 const std::vector<int32_t>& label, int count) {
-  // Rows in parallel: each chunk collects its (a, b) pairs as keys a << 32 | b, then all keys
-  // are sorted and made unique, so the lists do not depend on the split.
+  // Rows in parallel: each chunk collects its pairs as keys a << 32 | b with a < b, then all
+  // keys are sorted and made unique, so the lists do not depend on the split. A mesh edge is a
+  // neighbour bit at both ends (it belongs to the same triangles seen from either, Mesh::nbr),
+  // so each is looked at once, from the end it leaves in a forward direction (k = 0, 1, 2).
   std::vector<uint64_t> keys;
   std::mutex keys_mutex;
   const long cols = mesh.cols;
@@ -68,14 +72,15 @@ std::vector<std::vector<int>> segment_adjacency(const Exec& exec, const Mesh& me
       for (int c = 0; c < mesh.cols; ++c) {
         const size_t i = static_cast<size_t>(r) * static_cast<size_t>(cols) + static_cast<size_t>(c);
         const int a = label[i];
-        if (a <= 0 || a > count || mesh.nbr[i] == 0) continue;
-        for (unsigned bits = mesh.nbr[i] & 0x3fu; bits != 0; bits &= bits - 1) {
+        if (a <= 0 || a > count) continue;
+        for (unsigned bits = mesh.nbr[i] & 0x7u; bits != 0; bits &= bits - 1) {
           const int k = __builtin_ctz(bits);
           const int rr = r + kNeighbourOffsets[k][0], cc = c + kNeighbourOffsets[k][1];
-          if (rr < 0 || cc < 0 || rr >= mesh.rows || cc >= mesh.cols) continue;
+          if (rr >= mesh.rows || cc >= mesh.cols) continue;  // forward offsets are >= 0
           const int b = label[static_cast<size_t>(rr) * static_cast<size_t>(cols) + cc];
           if (b <= 0 || b > count || b == a) continue;
-          const uint64_t key = (static_cast<uint64_t>(a) << 32) | static_cast<uint32_t>(b);
+          const uint64_t key = a < b ? (static_cast<uint64_t>(a) << 32) | static_cast<uint32_t>(b)
+                                     : (static_cast<uint64_t>(b) << 32) | static_cast<uint32_t>(a);
           // Most boundary vertices repeat the last pair: skip it before the sort.
           if (local.empty() || local.back() != key) local.push_back(key);
         }
@@ -85,8 +90,14 @@ std::vector<std::vector<int>> segment_adjacency(const Exec& exec, const Mesh& me
   });
   std::sort(keys.begin(), keys.end());
   keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  // Keys in ascending (a, b): b's list gains the smaller a's in ascending order before its own
+  // pairs (b, c > b) add the larger ones, so every list comes out sorted.
   std::vector<std::vector<int>> adj(count + 1);
-  for (uint64_t key : keys) adj[key >> 32].push_back(static_cast<int>(key & 0xffffffffu));
+  for (uint64_t key : keys) {
+    const int a = static_cast<int>(key >> 32), b = static_cast<int>(key & 0xffffffffu);
+    adj[a].push_back(b);
+    adj[b].push_back(a);
+  }
   return adj;
 }
 
@@ -101,26 +112,45 @@ void merge_segments(const Exec& exec, const Scan& scan, const Mesh& mesh,
   const int count = static_cast<int>(planes.size());
   if (count < 2) return;
   std::vector<std::vector<int>> adj = segment_adjacency(exec, mesh, label, count);
+  // Each segment's points in ascending index order, and their moments (the least-squares fit
+  // of a union is their sum), one task per segment: the same additions in the same order as
+  // one pass over the scan.
+  const SegmentPoints members = group_by_label(label, count);
   std::vector<std::vector<uint32_t>> points(count + 1);
-  {
-    std::vector<uint32_t> size(count + 1, 0);
-    for (int32_t l : label)
-      if (l > 0 && l <= count) ++size[l];
-    for (int k = 1; k <= count; ++k) points[k].reserve(size[k]);
-  }
-  // Moments of each segment's points: the least-squares fit of a union is their sum.
   std::vector<PlaneMoments> moments(count + 1);
-  for (size_t i = 0; i < label.size(); ++i)
-    if (label[i] > 0 && label[i] <= count) {
-      points[label[i]].push_back(static_cast<uint32_t>(i));
-      moments[label[i]].add(scan.point(i).cast<double>());
-    }
+  parallel_for_tasks(exec, static_cast<size_t>(count), [&](size_t t) {
+    const int k = static_cast<int>(t) + 1;
+    const uint32_t* first = members.index.data() + members.offset[k - 1];
+    points[k].assign(first, first + members.size(k));
+    PlaneMoments m;
+    for (uint32_t i : points[k]) m.add(scan.point(i).cast<double>());
+    moments[k] = m;
+  });
   // cross[{s, t}]: points of s against the plane of t.
   std::unordered_map<uint64_t, CrossSum> cross;
-  auto cross_sum = [&](int s, int t) -> CrossSum& {
-    return cross[(static_cast<uint64_t>(s) << 32) | static_cast<uint32_t>(t)];
+  auto cross_key = [](int s, int t) {
+    return (static_cast<uint64_t>(s) << 32) | static_cast<uint32_t>(t);
   };
+  auto cross_sum = [&](int s, int t) -> CrossSum& { return cross[cross_key(s, t)]; };
   const double cap = params.merge_max_distance;
+  // The sums of the pairs the loop below tests first (neighbours with similar normals, both
+  // ways), one task per pair before it starts. A sum is a prefix of one sequential sum over
+  // the segment's list, extended later where the list grew; whether it ends past the cap only
+  // depends on the full sum (the terms are >= 0, so a partial mean past the cap stays past
+  // it), so the loop decides exactly as if it had summed from scratch.
+  {
+    std::vector<std::pair<int, int>> pairs;
+    for (int s = 1; s <= count; ++s)
+      for (int t : adj[s])
+        if (planes[s - 1].n.dot(planes[t - 1].n) > params.merge_normal_dot) pairs.push_back({s, t});
+    std::vector<CrossSum> sums(pairs.size());
+    parallel_for_tasks(exec, pairs.size(), [&](size_t p) {
+      const auto [s, t] = pairs[p];
+      extend_past(scan, points[s], planes[t - 1], sums[p], cap);
+    });
+    cross.reserve(2 * pairs.size());
+    for (size_t p = 0; p < pairs.size(); ++p) cross[cross_key(pairs[p].first, pairs[p].second)] = sums[p];
+  }
   std::vector<int> into(count + 1);  // segment each one was merged into (itself while alive)
   for (int k = 0; k <= count; ++k) into[k] = k;
   auto absorb = [&](int absorber, int absorbed) {
