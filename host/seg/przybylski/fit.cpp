@@ -2,6 +2,7 @@
 // round, and acceptance by size and eq. (1).
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <vector>
 
 #include "host/seg/przybylski/segment_points.hpp"
 #include "host/seg/przybylski/stages.hpp"
@@ -65,15 +66,20 @@ SegmentFit fit_one(const Scan& scan, const uint32_t* pts, size_t n, const Eigen:
   for (size_t j = 0; j < n; ++j) first.add(point_d(scan, pts[j]) - ref);
   const PlaneFit pf = fit_world(first, ref, origin);
   if (pf.ok) {
+    // |d_i| once per point, kept for the outlier test (scratch of this thread, across calls).
+    static thread_local std::vector<double> distance;
+    if (distance.size() < n) distance.resize(n);
     double sum_abs = 0.0;
-    for (size_t j = 0; j < n; ++j)
-      sum_abs += std::fabs(pf.plane.signed_distance(point_d(scan, pts[j])));
+    for (size_t j = 0; j < n; ++j) {
+      distance[j] = std::fabs(pf.plane.signed_distance(point_d(scan, pts[j])));
+      sum_abs += distance[j];
+    }
     fit.mean_distance = sum_abs / static_cast<double>(first.count);
     const double limit =
         std::max<double>(params.outlier_min, params.outlier_factor * fit.mean_distance);
     // Points farther than the limit leave the segment ("lie on a different surface", §3).
     for (size_t j = 0; j < n; ++j)
-      if (std::fabs(pf.plane.signed_distance(point_d(scan, pts[j]))) > limit) label[pts[j]] = 0;
+      if (distance[j] > limit) label[pts[j]] = 0;
   }
   // Second fit on the points kept, then eq. (1) with d-hat from the moments.
   PlaneMoments second;

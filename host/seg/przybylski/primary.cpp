@@ -4,6 +4,7 @@
 
 #include "host/seg/przybylski/edges.hpp"
 #include "host/seg/przybylski/stages.hpp"
+#include "host/seg/przybylski/tasks.hpp"
 
 namespace dualmap::przybylski {
 namespace {
@@ -11,28 +12,50 @@ namespace {
 bool has_normal(const Normals& normals, size_t i) { return std::isfinite(normals.n[3 * i]); }
 
 /// Vertices with a normal, most planar first (counting sort on the planarity score into 256
-/// buckets, index order inside a bucket: O(n) and deterministic).
-std::vector<uint32_t> seed_order(const Scan& scan, const Normals& normals) {
+/// buckets, index order inside a bucket: O(n) and deterministic). The top score and each
+/// vertex's bucket are found on exec's back-end (a maximum and per-vertex values: the same on
+/// every one), the sort itself is two plain passes.
+std::vector<uint32_t> seed_order(const Exec& exec, const Scan& scan, const Normals& normals) {
   const size_t n = scan.size();
   const bool scored = normals.planarity.size() == n;
+  const float* const score = normals.planarity.data();
   float top = 0.0f;
-  if (scored)
-    for (size_t i = 0; i < n; ++i)
-      if (std::isfinite(normals.planarity[i])) top = std::max(top, normals.planarity[i]);
+  if (scored) {  // the maximum of fixed blocks' maxima: exact in any order
+    constexpr size_t kBlock = 4096;
+    std::vector<float> block_top((n + kBlock - 1) / kBlock, 0.0f);
+    parallel_for_tasks(exec, block_top.size(), [&](size_t b) {
+      float t = 0.0f;
+      for (size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i)
+        if (std::isfinite(score[i])) t = std::max(t, score[i]);
+      block_top[b] = t;
+    });
+    for (float t : block_top) top = std::max(top, t);
+  }
   constexpr int kBuckets = 256;
-  auto bucket = [&](size_t i) {
-    if (!scored || !(top > 0.0f)) return 0;
-    const float p = normals.planarity[i];
-    if (!std::isfinite(p)) return kBuckets - 1;
-    return std::min(kBuckets - 1, static_cast<int>(p / top * (kBuckets - 1)));
-  };
-  std::vector<uint32_t> start(kBuckets + 1, 0);
-  for (size_t i = 0; i < n; ++i)
-    if (scan.valid(i) && has_normal(normals, i)) ++start[bucket(i) + 1];
+  constexpr uint16_t kNoSeed = 0xffff;
+  // Scratch kept across calls on the calling thread; the work items use the pointer.
+  static thread_local std::vector<uint16_t> bucket_of;
+  bucket_of.resize(n);
+  uint16_t* const key = bucket_of.data();
+  parallel_for(exec, n, [&](size_t i) {
+    int b = 0;
+    if (!(scan.valid(i) && has_normal(normals, i))) {
+      key[i] = kNoSeed;
+      return;
+    }
+    if (scored && top > 0.0f) {
+      const float p = score[i];
+      b = std::isfinite(p) ? std::min(kBuckets - 1, static_cast<int>(p / top * (kBuckets - 1)))
+                           : kBuckets - 1;
+    }
+    key[i] = static_cast<uint16_t>(b);
+  });
+  std::vector<uint32_t> start(kBuckets + 2, 0);  // bucket kNoSeed counts into start[kBuckets + 1]
+  for (size_t i = 0; i < n; ++i) ++start[std::min<int>(key[i], kBuckets) + 1];
   for (int b = 0; b < kBuckets; ++b) start[b + 1] += start[b];
   std::vector<uint32_t> order(start[kBuckets]);
   for (size_t i = 0; i < n; ++i)
-    if (scan.valid(i) && has_normal(normals, i)) order[start[bucket(i)]++] = static_cast<uint32_t>(i);
+    if (key[i] != kNoSeed) order[start[key[i]]++] = static_cast<uint32_t>(i);
   return order;
 }
 
@@ -48,6 +71,12 @@ std::vector<int32_t> primary_segmentation(const Scan& scan, const Mesh& mesh,
 std::vector<int32_t> primary_segmentation(const Scan& scan, const Mesh& mesh,
                                           const Normals& normals, const EdgeMasks& masks,
                                           const PrzybylskiParams& params, int& count) {
+  return primary_segmentation(Exec{Backend::Serial, 1}, scan, mesh, normals, masks, params, count);
+}
+
+std::vector<int32_t> primary_segmentation(const Exec& exec, const Scan& scan, const Mesh& mesh,
+                                          const Normals& normals, const EdgeMasks& masks,
+                                          const PrzybylskiParams& params, int& count) {
   const size_t n = scan.size();
   std::vector<int32_t> label(n, 0);
   count = 0;
@@ -55,7 +84,7 @@ std::vector<int32_t> primary_segmentation(const Scan& scan, const Mesh& mesh,
   std::vector<uint32_t> stack;
   stack.reserve(1024);
   const NeighbourSteps steps(mesh);
-  for (uint32_t seed : seed_order(scan, normals)) {
+  for (uint32_t seed : seed_order(exec, scan, normals)) {
     if (label[seed] != 0) continue;
     const int32_t id = ++count;
     label[seed] = id;

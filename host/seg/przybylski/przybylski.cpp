@@ -36,7 +36,7 @@ Segmentation segment_przybylski(const Exec& exec, const Scan& scan, const Mesh& 
   lap("edge tests");
   int count = 0;
   std::vector<int32_t> label =
-      przybylski::primary_segmentation(scan, mesh, normals, masks, params, count);
+      przybylski::primary_segmentation(exec, scan, mesh, normals, masks, params, count);
   lap("primary");
   const std::vector<przybylski::SegmentFit> fits =
       przybylski::fit_segments(exec, scan, label, count, params);

@@ -26,6 +26,11 @@ struct EdgeMasks;
 std::vector<int32_t> primary_segmentation(const Scan& scan, const Mesh& mesh,
                                           const Normals& normals, const EdgeMasks& masks,
                                           const PrzybylskiParams& params, int& count);
+/// The same, the seed order's per-vertex work on exec's back-end (the growth itself is
+/// serial: it depends on the order); the result does not depend on the back-end.
+std::vector<int32_t> primary_segmentation(const Exec& exec, const Scan& scan, const Mesh& mesh,
+                                          const Normals& normals, const EdgeMasks& masks,
+                                          const PrzybylskiParams& params, int& count);
 
 /// Stage 2 + 3 result for one segment.
 struct SegmentFit {
