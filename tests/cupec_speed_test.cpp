@@ -7,10 +7,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <thread>
 
 #include "host/seg/cupec/cupec.hpp"
+#include "host/seg/cupec/noise.hpp"
 #include "host/seg/cupec/state.hpp"
 #include "host/sim/builtin_scenes.hpp"
 #include "host/sim/ray_scene.hpp"
@@ -47,11 +49,13 @@ Scan sim_scan(const char* scene) {
 }
 
 /// estimate_noise as first written: per vertex the residuals in neighbour order, insertion
-/// sort, median; over vertices std::nth_element.
-double reference_noise(const Scan& scan, const Mesh& mesh, const Normals& normals) {
+/// sort, median (NaN where there is none: `per_vertex`); over vertices std::nth_element.
+double reference_noise(const Scan& scan, const Mesh& mesh, const Normals& normals,
+                       std::vector<float>* per_vertex = nullptr) {
   const float* xyz = scan.xyz.data();
   const float* nrm = normals.n.data();
   std::vector<float> res;
+  if (per_vertex) per_vertex->assign(scan.size(), NAN);
   for (int r = 0; r < scan.rows; ++r)
     for (int c = 0; c < scan.cols; ++c) {
       const size_t v = static_cast<size_t>(r) * scan.cols + c;
@@ -72,6 +76,7 @@ double reference_noise(const Scan& scan, const Mesh& mesh, const Normals& normal
       for (int i = 1; i < n; ++i)  // insertion sort, as the first version
         for (int j = i; j > 0 && e6[j - 1] > e6[j]; --j) std::swap(e6[j - 1], e6[j]);
       const float med = (n & 1) ? e6[n / 2] : 0.5f * (e6[n / 2 - 1] + e6[n / 2]);
+      if (per_vertex) (*per_vertex)[v] = med;
       if (std::isfinite(med)) res.push_back(med);
     }
   if (res.size() < 10) return 0.0;
@@ -92,6 +97,43 @@ TEST(CupecSpeed, NoiseEqualsTheStraightforwardComputation) {
     EXPECT_GT(ref, 0.0);
     for (const Exec& e : {Exec{Backend::Serial, 1}, Exec{Backend::Tbb, 2}, Exec{Backend::OpenMP, 2}})
       EXPECT_EQ(estimate_noise(e, in.scan, in.mesh, in.normals), ref) << backend_name(e.backend);
+  }
+}
+
+// The residual of every vertex (8-column vector rows inside the grid, the element function
+// on its border) equals the reference's to the bit, with holes in the points and normals and
+// random neighbour masks, on every back-end.
+TEST(CupecSpeed, NoiseResidualsEqualTheReferencePerVertex) {
+  std::vector<Input> inputs;
+  inputs.push_back(make_input(sim_scan("office")));
+  for (int cols : {3, 9, 17, 70}) {
+    Input in = make_input(scenes::box_corner_scan(40, cols, 0.01, 0.003));
+    std::mt19937 rng(static_cast<unsigned>(cols));
+    for (uint8_t& b : in.mesh.nbr) b = static_cast<uint8_t>(b & (rng() | rng()));
+    for (size_t v = 0; v < in.scan.size(); ++v) {
+      if (rng() % 17 == 0) in.scan.xyz[3 * v + rng() % 3] = NAN;
+      if (rng() % 19 == 0) in.normals.n[3 * v + rng() % 3] = NAN;
+    }
+    inputs.push_back(std::move(in));
+  }
+  for (const Input& in : inputs) {
+    std::vector<float> ref;
+    reference_noise(in.scan, in.mesh, in.normals, &ref);
+    for (const Exec& e : {Exec{Backend::Serial, 1}, Exec{Backend::Tbb, 2}, Exec{Backend::OpenMP, 2}}) {
+      std::vector<float> got(in.scan.size(), 1.0f);
+      noise_residuals(e, in.scan, in.mesh, in.normals, got.data());
+      size_t finite = 0, bad = 0;
+      for (size_t v = 0; v < got.size(); ++v) {
+        finite += std::isfinite(ref[v]);
+        const bool same = std::isnan(ref[v]) ? std::isnan(got[v])
+                                             : std::memcmp(&ref[v], &got[v], sizeof(float)) == 0;
+        if (!same && bad++ < 5)
+          ADD_FAILURE() << "vertex " << v << " of " << in.scan.rows << "x" << in.scan.cols
+                        << ": " << got[v] << " vs " << ref[v] << " (" << backend_name(e.backend) << ")";
+      }
+      EXPECT_EQ(bad, 0u);
+      EXPECT_GT(finite, got.size() / 3);
+    }
   }
 }
 

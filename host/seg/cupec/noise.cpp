@@ -11,6 +11,8 @@
 
 #include "host/core/error.hpp"
 #include "host/seg/cupec/cupec.hpp"
+#include "host/seg/cupec/noise.hpp"
+#include "kernels/cpu_clones.hpp"
 #include "kernels/grid_loop.hpp"
 
 namespace dualmap {
@@ -65,6 +67,88 @@ float vertex_residual(size_t v, int r, int c, int rows, int cols, const int* del
   return (n & 1) ? res[n / 2] : 0.5f * (res[n / 2 - 1] + res[n / 2]);
 }
 
+// Eight lanes of floats (GCC vector extension: one AVX register, or two SSE ones). Passing
+// them by value between these internal, inlined functions has no ABI to keep stable (GCC
+// warns at the end of the file, so the warning stays off to the end).
+#pragma GCC diagnostic ignored "-Wpsabi"
+typedef float F8 __attribute__((vector_size(32)));
+typedef int32_t I8 __attribute__((vector_size(32)));
+
+inline F8 load8(const float* p) {
+  F8 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline F8 splat8(float x) { return F8{} + x; }
+
+/// One grid row's points and normals as separate x, y, z rows (the residual row below reads
+/// each neighbour's coordinates for eight consecutive columns with one load).
+struct SoaRow {
+  std::vector<float> x, y, z;
+  void fill(const float* xyz, int cols) {
+    x.resize(static_cast<size_t>(cols));
+    y.resize(static_cast<size_t>(cols));
+    z.resize(static_cast<size_t>(cols));
+    for (int c = 0; c < cols; ++c) {
+      x[c] = xyz[3 * c];
+      y[c] = xyz[3 * c + 1];
+      z[c] = xyz[3 * c + 2];
+    }
+  }
+};
+
+/// vertex_residual for columns [c0, c1) of an interior row (1 <= c0, c1 <= cols - 1, so every
+/// neighbour cell lies in the grid), eight columns at a time: the same operations per lane as
+/// the element function (residual = nx*dx + ny*dy + nz*dz in that order, |.|, +inf for a missing
+/// neighbour, the same 12-comparator network of min/max, the same median), so the same bits.
+/// `up`, `mid`, `down`: rows r-1, r, r+1; `n`: row r's normals; nbr: row r's neighbour bits.
+/// Returns the first column not done (the caller finishes the tail with vertex_residual).
+DUALMAP_CPU_CLONES
+int residual_row8(const SoaRow& up, const SoaRow& mid, const SoaRow& down, const SoaRow& n,
+                  const uint8_t* nbr, int c0, int c1, float* out) {
+  const F8 inf = splat8(INFINITY);
+  int c = c0;
+  for (; c + 8 <= c1; c += 8) {
+    const F8 nx = load8(&n.x[c]), ny = load8(&n.y[c]), nz = load8(&n.z[c]);
+    const F8 px = load8(&mid.x[c]), py = load8(&mid.y[c]), pz = load8(&mid.z[c]);
+    I8 bits;
+    for (int l = 0; l < 8; ++l) bits[l] = nbr[c + l];
+    // Neighbour k of column c (kNeighbourOffsets): (0,+1) (1,+1) (1,0) (0,-1) (-1,-1) (-1,0).
+    const SoaRow* row_of[6] = {&mid, &down, &down, &mid, &up, &up};
+    const int dc[6] = {1, 1, 0, -1, -1, 0};
+    F8 res[6];
+    I8 count = I8{} + 0;
+    for (int k = 0; k < 6; ++k) {
+      const SoaRow& q = *row_of[k];
+      const F8 e = nx * (load8(&q.x[c + dc[k]]) - px) + ny * (load8(&q.y[c + dc[k]]) - py) +
+                   nz * (load8(&q.z[c + dc[k]]) - pz);
+      const F8 a = e < F8{} ? -e : e;  // |e| (e = -0 gives +0 either way below: 0 < 0 fails)
+      const I8 ok = ((bits >> k) & 1) != 0 && a < inf;  // has the neighbour, finite residual
+      res[k] = ok ? a : inf;
+      count -= ok;  // ok lanes are -1
+    }
+    auto order2 = [](F8& a, F8& b) {
+      const F8 lo = a < b ? a : b, hi = a < b ? b : a;
+      a = lo;
+      b = hi;
+    };
+    order2(res[1], res[2]); order2(res[4], res[5]); order2(res[0], res[2]);
+    order2(res[3], res[5]); order2(res[0], res[1]); order2(res[3], res[4]);
+    order2(res[1], res[4]); order2(res[0], res[3]); order2(res[2], res[5]);
+    order2(res[1], res[3]); order2(res[2], res[4]); order2(res[2], res[3]);
+    const F8 half = splat8(0.5f);
+    const F8 med = count == 3 ? res[1]
+                   : count == 4 ? half * (res[1] + res[2])
+                   : count == 5 ? res[2]
+                                : half * (res[2] + res[3]);
+    const I8 normal_ok = (nx < F8{} ? -nx : nx) < inf && (ny < F8{} ? -ny : ny) < inf &&
+                         (nz < F8{} ? -nz : nz) < inf;
+    const F8 r = normal_ok && count >= 3 ? med : splat8(NAN);
+    std::memcpy(out + c, &r, sizeof r);
+  }
+  return c;
+}
+
 /// The k-th smallest (0-based) of m non-negative finite floats, by radix selection on their
 /// bit patterns (for non-negative floats the unsigned order is the numeric order): exactly
 /// std::nth_element's element, in three counting passes.
@@ -91,6 +175,44 @@ float kth_smallest(std::vector<uint32_t>& bits, size_t m, size_t k) {
 
 }  // namespace
 
+void noise_residuals(const Exec& exec, const Scan& scan, const Mesh& mesh,
+                     const Normals& normals, float* out) {
+  const int rows = scan.rows, cols = scan.cols;
+  const float* xyz = scan.xyz.data();
+  const float* nrm = normals.n.data();
+  const uint8_t* nbr = mesh.nbr.data();
+  int delta[6];
+  for (int k = 0; k < 6; ++k) delta[k] = kNeighbourOffsets[k][0] * cols + kNeighbourOffsets[k][1];
+  detail::for_each_row_block(exec, rows, cols, [&](int r0, int r1) {
+    // Rows r-1, r, r+1 as x/y/z rows, rolled down the block; row r's normals likewise.
+    SoaRow rows3[3], n;
+    int window = -1;  // the row rows3 is centred on
+    for (int r = r0; r < r1; ++r) {
+      const size_t row_start = static_cast<size_t>(r) * cols;
+      int c = 0;
+      if (r > 0 && r + 1 < rows && cols > 2) {
+        if (window != r - 1) {
+          rows3[0].fill(xyz + 3 * (row_start - cols), cols);
+          rows3[1].fill(xyz + 3 * row_start, cols);
+        } else {
+          std::swap(rows3[0], rows3[1]);
+          std::swap(rows3[1], rows3[2]);
+        }
+        rows3[2].fill(xyz + 3 * (row_start + cols), cols);
+        window = r;
+        n.fill(nrm + 3 * row_start, cols);
+        out[row_start] = vertex_residual(row_start, r, 0, rows, cols, delta, xyz, nrm, nbr);
+        c = residual_row8(rows3[0], rows3[1], rows3[2], n, nbr + row_start, 1, cols - 1,
+                          out + row_start);
+      }
+      for (; c < cols; ++c) {
+        const size_t v = row_start + c;
+        out[v] = vertex_residual(v, r, c, rows, cols, delta, xyz, nrm, nbr);
+      }
+    }
+  });
+}
+
 double estimate_noise(const Exec& exec, const Scan& scan, const Mesh& mesh,
                       const Normals& normals) {
   const size_t n = scan.size();
@@ -101,20 +223,8 @@ double estimate_noise(const Exec& exec, const Scan& scan, const Mesh& mesh,
   static thread_local std::vector<float> res;
   static thread_local std::vector<uint32_t> bits;
   if (res.size() < n) res.resize(n);
-  const int rows = scan.rows, cols = scan.cols;
-  const float* xyz = scan.xyz.data();
-  const float* nrm = normals.n.data();
-  const uint8_t* nbr = mesh.nbr.data();
   float* out = res.data();
-  int delta[6];
-  for (int k = 0; k < 6; ++k) delta[k] = kNeighbourOffsets[k][0] * cols + kNeighbourOffsets[k][1];
-  detail::for_each_row_block(exec, rows, cols, [&](int r0, int r1) {
-    for (int r = r0; r < r1; ++r)
-      for (int c = 0; c < cols; ++c) {
-        const size_t v = static_cast<size_t>(r) * cols + c;
-        out[v] = vertex_residual(v, r, c, rows, cols, delta, xyz, nrm, nbr);
-      }
-  });
+  noise_residuals(exec, scan, mesh, normals, out);
   // Compaction and the median are serial: identical on every back-end.
   if (bits.size() < n) bits.resize(n);
   size_t m = 0;
