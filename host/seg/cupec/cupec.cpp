@@ -63,17 +63,18 @@ Segmentation segment_cupec(const Exec& exec, const Scan& scan, const Mesh& mesh,
 
   double grow_ms = 0.0, expand_ms = 0.0;
   std::vector<int32_t>& members = s.list_a;
+  std::vector<int32_t>& frontier = s.list_f;  // the members next to earlier segments
   for (int32_t seed : order) {  // Alg. 1 lines 4-12: until no points are left in A
     if (s.seg[seed] != 0) continue;
     const int32_t id = static_cast<int32_t>(s.planes.size());  // line 11: j <- j + 1
     s.planes.emplace_back();
     s.size.push_back(0);
     auto tg = clock::now();
-    cupec::grow_segment(s, seed, id, members);  // lines 6-7; line 10 (s.seg != 0 leaves A)
+    cupec::grow_segment(s, seed, id, members, frontier);  // lines 6-7; line 10 (s.seg != 0 leaves A)
     grow_ms += ms_since(tg);
     if (params.expand && s.size[id] >= params.expand_min_size) {
       auto te = clock::now();
-      cupec::expand_segment(s, id, members);  // line 8
+      cupec::expand_segment(s, id, frontier);  // line 8
       expand_ms += ms_since(te);
     }
   }

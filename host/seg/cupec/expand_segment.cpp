@@ -5,7 +5,7 @@
 
 namespace dualmap::cupec {
 
-ExpandStats expand_segment(State& s, int32_t f, std::vector<int32_t>& members) {
+ExpandStats expand_segment(State& s, int32_t f, const std::vector<int32_t>& frontier) {
   ExpandStats st;
   const Plane pf = s.planes[f];
   // Line 2: Q <- the segments adjacent to F. queued_seg keeps each segment from entering Q
@@ -35,8 +35,7 @@ ExpandStats expand_segment(State& s, int32_t f, std::vector<int32_t>& members) {
       s.link_tail.set(sg, at);
     });
   };
-  for (int32_t v : members) enqueue_neighbours(v);  // only F's frontier adds entries
-
+  for (int32_t v : frontier) enqueue_neighbours(v);
   std::vector<int32_t>& g = s.list_b;
   std::vector<int32_t>& comp_verts = s.list_c;
   for (size_t qh = 0; qh < q_seg.size(); ++qh) {  // lines 3-4, 22: until Q is empty
@@ -131,8 +130,10 @@ ExpandStats expand_segment(State& s, int32_t f, std::vector<int32_t>& members) {
     s.size[f] += static_cast<int32_t>(moved.size());
     st.taken += static_cast<int>(moved.size());
     for (int32_t v : moved) {
-      members.push_back(v);
       enqueue_neighbours(v);
+      // v changed segment: it and its neighbours may now border another (expand_again).
+      s.interior[v] = 0;
+      s.for_each_neighbour(v, [&](int u, int) { s.interior[u] = 0; });
     }
   }
   return st;
@@ -158,8 +159,21 @@ ExpandStats expand_again(State& s) {
   std::vector<int32_t>& start = s.count;
   std::vector<int32_t>& by_segment = s.sorted;
   start.assign(ids + 1, 0);
-  for (size_t v = 0; v < s.n; ++v)
-    if (s.seg[v] > 0) ++start[s.seg[v] + 1];
+  // interior[v]: every mesh neighbour of v is in v's segment. Such a vertex adds nothing to
+  // Q; expand_segment clears the flag around every vertex that changes segment, so a vertex
+  // still flagged at its segment's turn has no neighbour elsewhere and is left out of the
+  // frontier passed to expand_segment (the same Q, the same per-segment lists, in order).
+  const int32_t* seg = s.seg.data();
+  for (size_t v = 0; v < s.n; ++v) {
+    const int32_t sv = seg[v];
+    if (sv <= 0) continue;
+    ++start[sv + 1];
+    const unsigned m = s.nbr[v];
+    int32_t other = 0;  // an absent neighbour reads v itself
+    for (int k = 0; k < 6; ++k)
+      other |= seg[static_cast<ptrdiff_t>(v) + (s.delta[k] & -static_cast<int>(m >> k & 1u))] ^ sv;
+    s.interior[v] = other == 0;
+  }
   for (size_t id = 1; id < ids; ++id) start[id + 1] += start[id];
   by_segment.resize(static_cast<size_t>(start[ids]));
   std::vector<int32_t>& fill = s.dense;
@@ -167,19 +181,25 @@ ExpandStats expand_again(State& s) {
   for (size_t v = 0; v < s.n; ++v)
     if (s.seg[v] > 0) by_segment[fill[s.seg[v]]++] = static_cast<int32_t>(v);
   std::vector<int32_t>& members = s.list_a;
+  std::vector<int32_t>& frontier = s.list_f;
   for (size_t id = 1; id < ids; ++id) {
     const int32_t f = static_cast<int32_t>(id);
     if (s.size[f] < s.params.expand_min_size) continue;
     members.clear();
-    for (int32_t h = start[id]; h < start[id + 1]; ++h)
-      if (s.seg[by_segment[h]] == f) members.push_back(by_segment[h]);
+    frontier.clear();
+    for (int32_t h = start[id]; h < start[id + 1]; ++h) {
+      const int32_t v = by_segment[h];
+      if (s.seg[v] != f) continue;
+      members.push_back(v);
+      if (!s.interior[v]) frontier.push_back(v);
+    }
     // F's plane for this pass: the least-squares plane of its points now (the first pass and
     // the earlier segments' turns have moved points since it was fitted after growth).
     if (members.size() >= 3) {
       const PlaneFit fit = s.fit(members);
       if (fit.ok) s.planes[f] = fit.plane;
     }
-    const ExpandStats st = expand_segment(s, f, members);
+    const ExpandStats st = expand_segment(s, f, frontier);
     total.neighbours += st.neighbours;
     total.grown += st.grown;
     total.connected += st.connected;

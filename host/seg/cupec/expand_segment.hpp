@@ -20,9 +20,11 @@ struct ExpandStats {
   int taken = 0;         ///< vertices moved from neighbours into F
 };
 
-/// ExpandSegment(F, T) for segment `f` (vertices `members`, which is extended by the vertices F
-/// takes). F's plane s.planes[f] stays fixed during the expansion; the neighbours keep theirs.
-ExpandStats expand_segment(State& s, int32_t f, std::vector<int32_t>& members);
+/// ExpandSegment(F, T) for segment `f`. `frontier`: F's vertices with a mesh neighbour in
+/// another segment, in F's member order (the order Q and the per-neighbour lists follow; any
+/// other members of F in the list change nothing, as they add nothing to Q). F's plane
+/// s.planes[f] stays fixed during the expansion; the neighbours keep theirs.
+ExpandStats expand_segment(State& s, int32_t f, const std::vector<int32_t>& frontier);
 
 /// A second ExpandSegment pass, beyond the report, once Alg. 1 has assigned every point: every
 /// segment of at least params.expand_min_size points, in creation order, runs expand_segment

@@ -8,30 +8,53 @@ namespace {
 /// One breadth-first pass: from `seed`, add adjacent unassigned vertices satisfying criteria
 /// (2) and, when normal_test, (3) for `plane`. `out` doubles as the BFS queue. The seed itself is always in
 /// (Alg. 1 line 6: F_j <- P_i).
+/// The vertices taken are marked kGrowing in s.seg while the pass runs (one load tells
+/// "assigned or already taken"), and reset to 0 (still in A) before it returns. `frontier`
+/// gets those of `out` (in out's order) with a mesh neighbour in an earlier segment: read from
+/// the same loads, and the only members ExpandSegment's queue Q starts from.
 void grow_pass(State& s, int seed, const Plane& plane, bool normal_test,
-               std::vector<int32_t>& out) {
+               std::vector<int32_t>& out, std::vector<int32_t>& frontier) {
   out.clear();
-  s.visited.clear();
-  s.visited.insert(seed);
+  frontier.clear();
+  int32_t* seg = s.seg.data();
+  const uint8_t* nbr = s.nbr.data();
+  const float* xyz = s.xyz;
+  const float* tol = s.tol.data();
+  seg[seed] = State::kGrowing;
   out.push_back(seed);
+  // Criterion (2) exactly as State::criterion2 computes it (same operations, same order).
+  const double nx = plane.n.x(), ny = plane.n.y(), nz = plane.n.z(), d = plane.d;
   for (size_t head = 0; head < out.size(); ++head) {
-    s.for_each_neighbour(out[head], [&](int u, int) {
-      if (s.seg[u] != 0 || s.visited.contains(u)) return;
-      if (!s.criterion2(plane, u) || (normal_test && !s.criterion3(plane, u))) return;
-      s.visited.insert(u);
+    const int v = out[head];
+    bool touches_other = false;  // a neighbour in an earlier segment (s.seg > 0)
+    for (unsigned m = nbr[v]; m != 0; m &= m - 1) {
+      const int u = v + s.delta[__builtin_ctz(m)];
+      const int32_t su = seg[u];
+      if (su != 0) {  // in an earlier segment, or taken by this pass
+        touches_other |= su > 0;
+        continue;
+      }
+      const float* p = xyz + 3 * static_cast<size_t>(u);
+      const double e = nx * p[0] + ny * p[1] + nz * p[2] - d;
+      if (!(e <= tol[u] && e >= -tol[u]) || (normal_test && !s.criterion3(plane, u))) continue;
+      seg[u] = State::kGrowing;
       out.push_back(u);
-    });
+    }
+    if (touches_other) frontier.push_back(v);
   }
+  for (int32_t v : out) seg[v] = 0;
 }
 
 }  // namespace
 
-void grow_segment(State& s, int seed, int32_t id, std::vector<int32_t>& members) {
+void grow_segment(State& s, int seed, int32_t id, std::vector<int32_t>& members,
+                  std::vector<int32_t>& frontier) {
   // Alg. 1 lines 5-7: the plane through the seed point with the seed normal.
   Plane plane;
   plane.n = s.normal(seed).normalized();
   plane.d = plane.n.dot(s.point(seed));
-  grow_pass(s, seed, plane, true, members);
+  std::vector<int32_t>& trial_frontier = s.list_g;
+  grow_pass(s, seed, plane, true, members, frontier);
   // Least-squares refit, here and why: the seed normal is one noisy local estimate, and a plane
   // tilted by an angle t against the true surface leaves the sigma_p band after sigma_p / tan t
   // metres, so growth from the seed plane stops early on large surfaces. The plane fitted to the
@@ -61,7 +84,7 @@ void grow_segment(State& s, int seed, int32_t id, std::vector<int32_t>& members)
     members_fit = f;
     fitted = true;
     if (!f.ok) break;
-    grow_pass(s, seed, f.plane, s.params.regrow_normal_test, trial);
+    grow_pass(s, seed, f.plane, s.params.regrow_normal_test, trial, trial_frontier);
     if (trial.size() < members.size()) break;  // the refitted plane grows less: keep the last
     if (s.params.regrow_normal_agreement > 0) {
       Eigen::Vector3d mean = Eigen::Vector3d::Zero();
@@ -71,6 +94,7 @@ void grow_segment(State& s, int seed, int32_t id, std::vector<int32_t>& members)
     }
     const bool grew = trial.size() > members.size();
     std::swap(members, trial);
+    std::swap(frontier, trial_frontier);
     fitted = false;
     plane = f.plane;
     if (!grew) break;

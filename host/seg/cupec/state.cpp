@@ -119,6 +119,7 @@ void init_state(State& s, const Exec& exec, const Scan& scan, const Mesh& mesh,
   s.tri_parent.resize(2 * s.n);
   s.cut_mask.assign(s.n, 0);
   s.he_seen.assign(s.n, 0);
+  s.interior.assign(s.n, 0);
   s.flow.assign(6 * s.n, 0);
   s.role_cache.assign(s.n, State::kNoCachedRole);
 }

@@ -93,11 +93,14 @@ struct State {
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();  ///< sensor_origin(scan)
 
   std::vector<int32_t> seg;    ///< 0 = unassigned (still in A), else segment id 1..
+  /// s.seg of a vertex taken by the growth pass now running (region_growing.cpp; never seen
+  /// outside it).
+  static constexpr int32_t kGrowing = -1;
   std::vector<Plane> planes;   ///< planes[id]; index 0 unused
   std::vector<int32_t> size;   ///< points per segment id
 
   // Scratch, reused by every call of every stage.
-  std::vector<int32_t> queue, list_a, list_b, list_c, list_d, list_e;
+  std::vector<int32_t> queue, list_a, list_b, list_c, list_d, list_e, list_f, list_g;
   std::vector<int32_t> order, count, dense, sorted;  ///< segment_cupec's seed order and labels
   std::vector<int32_t> uf, uf_count;              ///< union-find scratch (Connect)
   struct Link { int32_t length, a, b; };           ///< a candidate MST edge (Connect)
@@ -112,6 +115,9 @@ struct State {
   std::vector<int32_t> link_v, link_next;  ///< the lists' entries: vertex, next entry (-1 ends)
   std::vector<uint8_t> cut_mask;  ///< per vertex: bit k = edge (v, v + delta[k]) is cut, k < 3
   std::vector<uint8_t> he_seen;   ///< per vertex: bit k = boundary half-edge (v, k) traced
+  /// expand_again: per vertex, 1 while all its mesh neighbours may be in its own segment
+  /// (cleared when a neighbour or the vertex itself changes segment).
+  std::vector<uint8_t> interior;
   std::vector<int8_t> flow;       ///< min_cut: flow on directed edge (v, k) at 6 v + k, else 0
   /// cut_component: per vertex next to G_i, its CutRole (bits 0-1) and separation-plane side
   /// (bit 2), filled for the vertices in cut_touched and reset to kNoCachedRole after the cut.
@@ -142,9 +148,10 @@ struct State {
   /// Calls f(u, k) for each mesh neighbour u of v (k: direction, kNeighbourOffsets order).
   template <class F>
   void for_each_neighbour(int v, F&& f) const {
-    const uint8_t m = nbr[v];
-    for (int k = 0; k < 6; ++k)
-      if (m >> k & 1) f(v + delta[k], k);
+    for (unsigned m = nbr[v]; m != 0; m &= m - 1) {  // set bits, lowest k first
+      const int k = __builtin_ctz(m);
+      f(v + delta[k], k);
+    }
   }
   /// Least-squares plane of the given vertices, oriented toward the sensor.
   PlaneFit fit(const int32_t* vertices, size_t count) const;
