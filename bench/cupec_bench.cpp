@@ -43,6 +43,7 @@ void run_end_to_end(benchmark::State& state, const Scan& scan, Backend backend,
   const Exec exec{backend, 2};
   double mesh_s = 0, normals_s = 0, grow_s = 0, expand_s = 0, other_s = 0;
   double mesh_cpu = 0, normals_cpu = 0, segment_cpu = 0;
+  double noise_s = 0, setup_s = 0, fit_s = 0;
   int segments = 0;
   {  // check the result before timing
     const Mesh m = build_mesh(exec, scan);
@@ -71,6 +72,9 @@ void run_end_to_end(benchmark::State& state, const Scan& scan, Backend backend,
       if (name.find("grow") != std::string::npos) grow_s += ms / 1e3;
       else if (name.find("expand") != std::string::npos) expand_s += ms / 1e3;
       else other_s += ms / 1e3;
+      if (name.find("noise") != std::string::npos) noise_s += ms / 1e3;
+      if (name.find("setup") != std::string::npos) setup_s += ms / 1e3;
+      if (name.find("fit") != std::string::npos) fit_s += ms / 1e3;
     }
     segments = seg.segment_count();
   }
@@ -88,6 +92,12 @@ void run_end_to_end(benchmark::State& state, const Scan& scan, Backend backend,
   state.counters["mesh_cpu_ms"] = 1e3 * mesh_cpu / it;
   state.counters["normals_cpu_ms"] = 1e3 * normals_cpu / it;
   state.counters["cupec_cpu_ms"] = 1e3 * segment_cpu / it;
+  // Wall milliseconds per scan of the host stages (segment_cupec's stage_ms).
+  state.counters["noise_ms"] = 1e3 * noise_s / it;
+  state.counters["setup_ms"] = 1e3 * setup_s / it;
+  state.counters["grow_ms"] = 1e3 * grow_s / it;
+  state.counters["expand_ms"] = 1e3 * expand_s / it;
+  state.counters["fit_ms"] = 1e3 * fit_s / it;
 }
 
 void BM_CupecOffice181x361(benchmark::State& state) {
@@ -100,6 +110,40 @@ BENCHMARK(BM_CupecOffice181x361)
     ->Arg(static_cast<int>(Backend::Serial))
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+/// Algorithms 1-3 alone (segment_cupec on the office scan's mesh and normals, computed once):
+/// the serial host stage the speed work on host/seg/cupec targets. Arg: back-end of the
+/// per-vertex setup (noise, adjacency); the rest is serial either way. cpu_time is the main
+/// thread's, so with Serial it is all the work, unaffected by waits for a core.
+void BM_CupecHostOffice181x361(benchmark::State& state) {
+  static const Scan scan = office_scan();
+  const Exec exec{static_cast<Backend>(state.range(0)), 2};
+  static const Mesh mesh = build_mesh(exec, scan);
+  static const Normals normals = estimate_normals(exec, scan, mesh);
+  double noise_s = 0, setup_s = 0, grow_s = 0, expand_s = 0, fit_s = 0;
+  for (auto _ : state) {
+    const Segmentation seg = segment_cupec(exec, scan, mesh, normals);
+    benchmark::DoNotOptimize(seg.label.data());
+    for (const auto& [name, ms] : seg.stage_ms) {
+      double* to = name.find("noise") != std::string::npos    ? &noise_s
+                   : name.find("setup") != std::string::npos  ? &setup_s
+                   : name.find("grow") != std::string::npos   ? &grow_s
+                   : name.find("expand") != std::string::npos ? &expand_s
+                                                              : &fit_s;
+      *to += ms / 1e3;
+    }
+  }
+  const double it = static_cast<double>(state.iterations());
+  state.counters["noise_ms"] = 1e3 * noise_s / it;
+  state.counters["setup_ms"] = 1e3 * setup_s / it;
+  state.counters["grow_ms"] = 1e3 * grow_s / it;
+  state.counters["expand_ms"] = 1e3 * expand_s / it;
+  state.counters["fit_ms"] = 1e3 * fit_s / it;
+}
+BENCHMARK(BM_CupecHostOffice181x361)
+    ->Arg(static_cast<int>(Backend::Serial))
+    ->Arg(static_cast<int>(Backend::Tbb))
+    ->Unit(benchmark::kMillisecond);
 
 /// The same with triangle normals instead of PCA 5 x 5 (docs/cupec.md: accuracy of both).
 void BM_CupecOffice181x361TriangleNormals(benchmark::State& state) {
