@@ -13,7 +13,7 @@ struct Sym3 {
 
 /// Eigenvalues of m in ascending order (x <= y <= z). Smith's method: with q = trace/3 and
 /// p = sqrt(tr((m - qI)^2) / 6), B = (m - qI)/p has eigenvalues 2 cos(phi + 2 pi k / 3) where
-/// phi = acos(det(B) / 2) / 3. A multiple of the identity returns (q, q, q).
+/// phi = acos(det(B) / 2) / 3 (acos_accurate, cos_sin_third: kernels/glsl_compat.hpp). A multiple of the identity returns (q, q, q).
 inline vec3 sym3_eigenvalues(Sym3 m) {
   const float q = (m.a00 + m.a11 + m.a22) / 3.0f;
   const float b00 = m.a00 - q, b11 = m.a11 - q, b22 = m.a22 - q;
@@ -25,10 +25,13 @@ inline vec3 sym3_eigenvalues(Sym3 m) {
                     m.a02 * (m.a01 * m.a12 - b11 * m.a02);
   float r = det / (2.0f * p * p * p);
   r = r < -1.0f ? -1.0f : (r > 1.0f ? 1.0f : r);  // clamp (r is finite); GLSL: the same
-  const float phi = std::acos(r) / 3.0f;
-  const float two_pi_3 = 2.0943951023931953f;
-  const float l_max = q + 2.0f * p * std::cos(phi);
-  const float l_min = q + 2.0f * p * std::cos(phi + two_pi_3);
+  const float phi = acos_accurate(r) / 3.0f;
+  // cos(phi) and cos(phi + 2 pi / 3) = -cos(phi) / 2 - sin(phi) sqrt(3) / 2 (both terms of
+  // one sign: no cancellation), from one polynomial pair on phi in [0, pi / 3].
+  float c, s;
+  cos_sin_third(phi, c, s);
+  const float l_max = q + 2.0f * p * c;
+  const float l_min = q + 2.0f * p * (-0.5f * c - 0.8660254037844386f * s);
   const float l_mid = 3.0f * q - l_max - l_min;
   const float mid_lo = l_mid > l_min ? l_mid : l_min;
   return {l_min, mid_lo < l_max ? mid_lo : l_max, l_max};

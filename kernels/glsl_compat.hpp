@@ -39,6 +39,32 @@ inline int bit_count(uint x) {
 /// GLSL: uintBitsToFloat(0x7fc00000u).
 inline float nan_value() { return std::numeric_limits<float>::quiet_NaN(); }
 
+/// asin on |x| <= 0.5: the classic odd minimax polynomial x + x^3 P(x^2) (coefficients of
+/// S. L. Moshier's Cephes asinf). The same in shaders/glsl_compat.glsl.
+inline float asin_half(float x) {
+  const float z = x * x;
+  return ((((4.2163199048e-2f * z + 2.4181311049e-2f) * z + 4.5470025998e-2f) * z +
+           7.4953002686e-2f) * z + 1.6666752422e-1f) * z * x + x;
+}
+/// acos on [-1, 1] within 1 ulp of glibc's acosf (Cephes' reduction to asin_half), written
+/// out so that C++ and GLSL compute the same expression (GLSL's built-in acos may be off by
+/// 1.6e-4 rad on lavapipe) and the PCA row loop can evaluate it in lanes.
+inline float acos_accurate(float x) {
+  if (x < -0.5f) return 3.14159265358979f - 2.0f * asin_half(std::sqrt(0.5f * (1.0f + x)));
+  if (x > 0.5f) return 2.0f * asin_half(std::sqrt(0.5f * (1.0f - x)));
+  return 1.5707963267948966f - asin_half(x);
+}
+/// cos x and sin x for x in [0, pi/3] (a little outside is fine): their Taylor polynomials to
+/// x^10 and x^11, whose first omitted terms stay below 4e-9 there, under float's resolution.
+/// The same in shaders/glsl_compat.glsl.
+inline void cos_sin_third(float x, float& c, float& s) {
+  const float z = x * x;
+  c = ((((-2.7557319224e-7f * z + 2.4801587302e-5f) * z - 1.3888888889e-3f) * z +
+        4.1666666667e-2f) * z - 0.5f) * z + 1.0f;
+  s = (((((-2.5052108385e-8f * z + 2.7557319224e-6f) * z - 1.9841269841e-4f) * z +
+         8.3333333333e-3f) * z - 1.6666666667e-1f) * z) * x + x;
+}
+
 /// Point i of an xyz buffer (3 floats per point). GLSL: vec3(xyz[3*i], xyz[3*i+1], xyz[3*i+2]).
 inline vec3 load_point(const float* xyz, uint i) { return {xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]}; }
 inline void store_point(float* xyz, uint i, vec3 p) {

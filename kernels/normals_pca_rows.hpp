@@ -2,14 +2,16 @@
 // CPU row loop of kernel "normals", PCA method: the results of gpu::normal_at (method Pca)
 // bit for bit (test NormalsPcaRows.*), arranged for speed. Per block of vertex rows:
 //  - the block's rows and the window's halo rows are copied once into x, y, z arrays (SoA), and
-//    the mesh edges into two bit rows per grid row (H: edge to the right neighbour both ways,
-//    V: edge to the neighbour below both ways);
-//  - a vertex whose window is entirely mesh-connected along its rows and along its centre
-//    column (a few word tests on H and V) reaches every cell of its window, the set
-//    pca_window_reach would find; runs of such vertices sum their window moments in 8 lanes
-//    (consecutive columns) with the same IEEE operations in the same row-major order as
-//    normal_pca, then each lane ends in gpu::pca_normal_from_sums;
-//  - every other vertex (near holes, depth jumps and the grid border) calls gpu::normal_at.
+//    the mesh edges into bit rows (H: edge to the right neighbour both ways, V: edge to the
+//    neighbour below both ways, and one row per edge direction);
+//  - per vertex, the window cells mesh-connected to it (pca_window_reach's set): all of them
+//    when its window rows are unbroken chains joined by its centre column (a few word tests on
+//    H and V), else the bit-parallel fixpoint pca_reach_from_edges;
+//  - the window moments of consecutive columns in lanes (kernels/normals_pca_lanes.hpp: 16 lanes
+//    on CPUs with AVX-512F, kernels/normals_pca_rows_avx512.cpp, else 4), each lane over its
+//    reached cells with the same IEEE operations in the same row-major order as normal_pca,
+//    then pca_eigen in lanes and pca_finish per lane.
+#include <cstddef>
 #include <cstdint>
 
 #include "kernels/normals_element.hpp"
@@ -27,5 +29,35 @@ struct PcaRowArgs {
 /// PCA normals and planarity of vertex rows [r0, r1) (0 <= r0 <= r1 <= prm.rows). Blocks are
 /// independent (they read the rows around them, write only their own).
 void run_pca_row_block(const PcaRowArgs& a, int r0, int r1);
+
+/// Most lanes a lane row uses (the scratch rows are padded for it).
+constexpr int kPcaMaxLanes = 16;
+
+/// One vertex row of the lane loop: the SoA copy of the block's rows, the reach words of the
+/// row's columns, and where the results go.
+struct PcaLaneRow {
+  const float* x = nullptr;  ///< SoA x, y, z of the block: local row lr at lr * stride, column c
+  const float* y = nullptr;  ///< at c + pad; zero for pad columns each side, and kPcaMaxLanes
+  const float* z = nullptr;  ///< more on the right
+  size_t stride = 0;
+  int pad = 0;
+  int lrow = 0;    ///< local row of the vertex row
+  int half = 0;    ///< window / 2
+  int window = 0;
+  int cols = 0;
+  const uint32_t* reach = nullptr;  ///< per column: window reach words, then the count; the
+  size_t rstride = 0;               ///< kPcaMaxLanes columns past cols reach nothing (count 0)
+  size_t row_i = 0;                 ///< grid index of column 0 of the row
+  gpu::NormalParamsGpu prm{};
+  float* normal = nullptr;
+  float* planarity = nullptr;
+};
+
+/// The lane loop of one row in 16 AVX-512 lanes; false (nothing done) where the CPU lacks
+/// AVX-512F, the build is not GCC on x86-64, or force_portable_pca_rows is on.
+bool run_pca_lane_row_avx512(const PcaLaneRow& row);
+
+/// Tests: on = every row takes the 4-lane loop (process-wide; not thread-safe).
+void force_portable_pca_rows(bool on);
 
 }  // namespace dualmap::detail

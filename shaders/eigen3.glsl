@@ -19,10 +19,11 @@ vec3 sym3_eigenvalues(Sym3 m) {
                       m.a02 * (m.a01 * m.a12 - b11 * m.a02);
   precise float r = det / (2.0 * p * p * p);
   r = r < -1.0 ? -1.0 : (r > 1.0 ? 1.0 : r);
-  precise float phi = acos_accurate(r) / 3.0;  // std::acos in C++ (see glsl_compat.glsl)
-  const float two_pi_3 = 2.0943951023931953;
-  precise float l_max = q + 2.0 * p * cos(phi);
-  precise float l_min = q + 2.0 * p * cos(phi + two_pi_3);
+  precise float phi = acos_accurate(r) / 3.0;  // glsl_compat.glsl
+  precise float c, s;
+  cos_sin_third(phi, c, s);
+  precise float l_max = q + 2.0 * p * c;
+  precise float l_min = q + 2.0 * p * (-0.5 * c - 0.8660254037844386 * s);
   precise float l_mid = 3.0 * q - l_max - l_min;
   const float mid_lo = l_mid > l_min ? l_mid : l_min;
   return vec3(l_min, mid_lo < l_max ? mid_lo : l_max, l_max);

@@ -46,4 +46,15 @@ float acos_accurate(float x) {
   return r;
 }
 
+// cos x and sin x for x in [0, pi/3]: Taylor polynomials to x^10 and x^11 (as glsl_compat.hpp).
+void cos_sin_third(float x, out float c, out float s) {
+  precise float z = x * x;
+  precise float cc = ((((-2.7557319224e-7 * z + 2.4801587302e-5) * z - 1.3888888889e-3) * z +
+                       4.1666666667e-2) * z - 0.5) * z + 1.0;
+  precise float ss = (((((-2.5052108385e-8 * z + 2.7557319224e-6) * z - 1.9841269841e-4) * z +
+                         8.3333333333e-3) * z - 1.6666666667e-1) * z) * x + x;
+  c = cc;
+  s = ss;
+}
+
 #endif

@@ -1,5 +1,5 @@
-// The CPU row loop of the PCA normals (kernels/normals_pca_rows.cpp: window moments in lanes,
-// the element function elsewhere) against the per-element reference gpu::normal_at, bit for
+// The CPU row loop of the PCA normals (kernels/normals_pca_rows.cpp: window moments in 16 or 4
+// lanes) against the per-element reference gpu::normal_at, bit for
 // bit, on the hard scans, a large noisy box and meshes with random (also one-way) edges, for
 // every window and back-end.
 #include <gtest/gtest.h>
@@ -12,6 +12,7 @@
 #include "kernels/mesh.hpp"
 #include "kernels/normals.hpp"
 #include "kernels/normals_element.hpp"
+#include "kernels/normals_pca_rows.hpp"
 
 namespace dualmap {
 namespace {
@@ -39,13 +40,19 @@ Mesh thinned(const Mesh& m, double drop, uint32_t seed) {
   return out;
 }
 
+/// Every back-end, on the 16-lane AVX-512 loop (where the CPU has it) and on the 4-lane loop.
 void expect_matches(const Scan& scan, const Mesh& mesh, const NormalParams& np) {
   const Normals ref = reference(scan, mesh, np);
-  for (const Exec& e : kExecs) {
-    const Normals got = estimate_normals(e, scan, mesh, np);
-    EXPECT_TRUE(same_bits(got.n, ref.n)) << backend_name(e.backend) << " window " << np.window;
-    EXPECT_TRUE(same_bits(got.planarity, ref.planarity)) << backend_name(e.backend);
+  for (bool portable : {false, true}) {
+    detail::force_portable_pca_rows(portable);
+    for (const Exec& e : kExecs) {
+      const Normals got = estimate_normals(e, scan, mesh, np);
+      EXPECT_TRUE(same_bits(got.n, ref.n))
+          << backend_name(e.backend) << " window " << np.window << " portable " << portable;
+      EXPECT_TRUE(same_bits(got.planarity, ref.planarity)) << backend_name(e.backend);
+    }
   }
+  detail::force_portable_pca_rows(false);
 }
 
 TEST(NormalsPcaRows, MatchesPerElementReference) {
