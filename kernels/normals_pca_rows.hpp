@@ -54,10 +54,8 @@ struct PcaLaneRow {
 };
 
 /// The lane loop of one row in 16 AVX-512 lanes; false (nothing done) where the CPU lacks
-/// AVX-512F, the build is not GCC on x86-64, or force_portable_pca_rows is on.
+/// AVX-512F, the build is not GCC on x86-64, or force_portable_normal_rows
+/// (kernels/normals_rows_simd.hpp) is on.
 bool run_pca_lane_row_avx512(const PcaLaneRow& row);
-
-/// Tests: on = every row takes the 4-lane loop (process-wide; not thread-safe).
-void force_portable_pca_rows(bool on);
 
 }  // namespace dualmap::detail

@@ -3,6 +3,7 @@
 // same template as the 4-lane loop of kernels/normals_pca_rows.cpp, so the same bits (test
 // NormalsPcaRows.*, with and without this path).
 #include "kernels/normals_pca_rows.hpp"
+#include "kernels/normals_rows_simd.hpp"
 
 #include <cmath>
 #include <cstdint>
@@ -16,16 +17,6 @@
 #include <immintrin.h>
 #define DUALMAP_AVX512_PCA 1
 #endif
-
-namespace dualmap::detail {
-
-namespace {
-bool g_force_portable = false;
-}
-
-void force_portable_pca_rows(bool on) { g_force_portable = on; }
-
-}  // namespace dualmap::detail
 
 #ifdef DUALMAP_AVX512_PCA
 // Everything from here on is compiled for AVX-512F. The headers above (the element functions,
@@ -62,7 +53,7 @@ namespace dualmap::detail {
 
 bool run_pca_lane_row_avx512(const PcaLaneRow& row) {
   static const bool has = __builtin_cpu_supports("avx512f");
-  if (!has || g_force_portable) return false;
+  if (!has || portable_normal_rows_forced()) return false;
   lane_row_16(row);
   return true;
 }

@@ -34,6 +34,7 @@ bool g_force_portable = false;
 }
 
 void force_portable_normal_rows(bool on) { g_force_portable = on; }
+bool portable_normal_rows_forced() { return g_force_portable; }
 
 #ifdef DUALMAP_AVX512_ROWS
 

@@ -10,7 +10,10 @@ namespace dualmap::detail {
 /// where the CPU lacks AVX-512F, the build is not x86-64, or force_portable_normal_rows is on.
 bool run_normals_block_avx512(const RowKernelArgs& a, int r0, int r1);
 
-/// Tests: on = every call takes the portable row loop (process-wide; not thread-safe).
+/// Tests: on = every call of the normals row loops takes the portable path, for the Triangle
+/// method (kernels/mesh_rows.cpp) and the PCA method (the 4-lane loop of
+/// kernels/normals_pca_rows.cpp). Process-wide; not thread-safe.
 void force_portable_normal_rows(bool on);
+bool portable_normal_rows_forced();
 
 }  // namespace dualmap::detail

@@ -12,7 +12,7 @@
 #include "kernels/mesh.hpp"
 #include "kernels/normals.hpp"
 #include "kernels/normals_element.hpp"
-#include "kernels/normals_pca_rows.hpp"
+#include "kernels/normals_rows_simd.hpp"
 
 namespace dualmap {
 namespace {
@@ -44,7 +44,7 @@ Mesh thinned(const Mesh& m, double drop, uint32_t seed) {
 void expect_matches(const Scan& scan, const Mesh& mesh, const NormalParams& np) {
   const Normals ref = reference(scan, mesh, np);
   for (bool portable : {false, true}) {
-    detail::force_portable_pca_rows(portable);
+    detail::force_portable_normal_rows(portable);
     for (const Exec& e : kExecs) {
       const Normals got = estimate_normals(e, scan, mesh, np);
       EXPECT_TRUE(same_bits(got.n, ref.n))
@@ -52,7 +52,7 @@ void expect_matches(const Scan& scan, const Mesh& mesh, const NormalParams& np) 
       EXPECT_TRUE(same_bits(got.planarity, ref.planarity)) << backend_name(e.backend);
     }
   }
-  detail::force_portable_pca_rows(false);
+  detail::force_portable_normal_rows(false);
 }
 
 TEST(NormalsPcaRows, MatchesPerElementReference) {
