@@ -90,7 +90,7 @@ inline PcaEigenLanes<V> pca_eigen_lanes(typename V::F sx, typename V::F sy, type
   // acos_accurate: its three branches as selects (for r < -0.5, 1 - |r| is 1 + r exactly).
   const F half = lanes_splat<F>(0.5f), two = lanes_splat<F>(2.0f);
   const F root = V::sqrt(half * (one - lanes_abs<F, I>(r)));
-  const F arg = (r < -half) | (r > half) ? root : r;
+  const F arg = ((r < -half) | (r > half)) ? root : r;
   const F az = arg * arg;
   const F asin = ((((lanes_splat<F>(4.2163199048e-2f) * az + lanes_splat<F>(2.4181311049e-2f)) * az +
                     lanes_splat<F>(4.5470025998e-2f)) * az + lanes_splat<F>(7.4953002686e-2f)) * az +
