@@ -47,13 +47,35 @@ class MeshBuilder {
   /// kMinHeight: refinement moved all three corners onto one intersection line, or the ear
   /// clipper cut a flat ear) covers no area and is left out.
   void add_triangle(uint32_t a, uint32_t b, uint32_t c, int32_t segment) {
-    const Eigen::Vector3d pa = at(a), pb = at(b), pc = at(c);
+    add_decided_triangle(a, b, c, segment,
+                         triangle_fate(at(a), at(b), at(c), seg_.planes[segment - 1].n));
+  }
+  /// What add_triangle does with a triangle whose corners lie at pa, pb, pc (metres) in a
+  /// segment of plane normal n: kKept when it is not degenerate, kFlipped when b and c swap.
+  /// A plain function of the positions, so it can be decided ahead, on any thread.
+  static constexpr uint8_t kKept = 1, kFlipped = 2;
+  static uint8_t triangle_fate(const Eigen::Vector3d& pa, const Eigen::Vector3d& pb,
+                               const Eigen::Vector3d& pc, const Eigen::Vector3d& n) {
     const Eigen::Vector3d nrm = (pb - pa).cross(pc - pa);
     const double longest = std::max({(pb - pa).norm(), (pc - pa).norm(), (pc - pb).norm()});
-    if (!(longest > 0) || !(nrm.norm() / longest >= kMinHeight)) return;
-    if (nrm.dot(seg_.planes[segment - 1].n) < 0) std::swap(b, c);
+    if (!(longest > 0) || !(nrm.norm() / longest >= kMinHeight)) return 0;
+    return nrm.dot(n) < 0 ? kKept | kFlipped : kKept;
+  }
+  /// The fate of grid triangle a, b, c (grid vertex indices) of `segment`, as add_triangle
+  /// would decide it after copying the three vertices.
+  uint8_t grid_triangle_fate(size_t a, size_t b, size_t c, int32_t segment) const {
+    return triangle_fate(grid_at(a), grid_at(b), grid_at(c), seg_.planes[segment - 1].n);
+  }
+  /// add_triangle with its fate (triangle_fate of these corners) decided already.
+  void add_decided_triangle(uint32_t a, uint32_t b, uint32_t c, int32_t segment, uint8_t fate) {
+    if (!(fate & kKept)) return;
+    if (fate & kFlipped) std::swap(b, c);
     out_.tri.insert(out_.tri.end(), {a, b, c});
     out_.segment.push_back(segment);
+  }
+  /// add_grid_triangle with its fate (grid_triangle_fate) decided already.
+  void add_decided_grid_triangle(size_t a, size_t b, size_t c, int32_t segment, uint8_t fate) {
+    add_decided_triangle(grid_vertex(a), grid_vertex(b), grid_vertex(c), segment, fate);
   }
   /// Adds grid vertices a, b, c as a seam triangle, facing the scan-frame origin (the sensor).
   void add_seam_triangle(size_t a, size_t b, size_t c) {
@@ -69,6 +91,10 @@ class MeshBuilder {
   static constexpr double kMinHeight = 1e-8;  ///< metres
   Eigen::Vector3d at(uint32_t v) const {
     return {out_.xyz[3 * v], out_.xyz[3 * v + 1], out_.xyz[3 * v + 2]};
+  }
+  /// Grid vertex g's position, as at() reads its copy.
+  Eigen::Vector3d grid_at(size_t g) const {
+    return {grid_[3 * g], grid_[3 * g + 1], grid_[3 * g + 2]};
   }
   static std::vector<uint32_t>& index_buffer() {
     static thread_local std::vector<uint32_t> buffer;

@@ -113,7 +113,9 @@ std::vector<SegmentFit> fit_segments(const Exec& exec, const Scan& scan,
   std::vector<SegmentFit> fits(count > 0 ? count : 0);
   if (count <= 0) return fits;
   const Eigen::Vector3d origin = sensor_origin(scan).cast<double>();
-  const SegmentPoints members = group_by_label(label, count);
+  static thread_local SegmentPoints members_buffer;
+  SegmentPoints& members = members_buffer;  // the tasks read this thread's buffer
+  group_by_label(exec, label.data(), label.size(), count, members);
   // One task per segment: each reads and writes only its own points' labels.
   parallel_for_tasks(exec, static_cast<size_t>(count), [&](size_t k) {
     fits[k] = fit_one(scan, members.index.data() + members.offset[k], members.size(int(k) + 1),

@@ -115,7 +115,9 @@ void merge_segments(const Exec& exec, const Scan& scan, const Mesh& mesh,
   // Each segment's points in ascending index order, and their moments (the least-squares fit
   // of a union is their sum), one task per segment: the same additions in the same order as
   // one pass over the scan.
-  const SegmentPoints members = group_by_label(label, count);
+  static thread_local SegmentPoints members_buffer;
+  SegmentPoints& members = members_buffer;  // the tasks read this thread's buffer
+  group_by_label(exec, label.data(), label.size(), count, members);
   std::vector<std::vector<uint32_t>> points(count + 1);
   std::vector<PlaneMoments> moments(count + 1);
   parallel_for_tasks(exec, static_cast<size_t>(count), [&](size_t t) {
@@ -133,12 +135,13 @@ void merge_segments(const Exec& exec, const Scan& scan, const Mesh& mesh,
   };
   auto cross_sum = [&](int s, int t) -> CrossSum& { return cross[cross_key(s, t)]; };
   const double cap = params.merge_max_distance;
-  // The sums of the pairs the loop below tests first (neighbours with similar normals, both
-  // ways), one task per pair before it starts. A sum is a prefix of one sequential sum over
+  // On more than one thread: the sums of the pairs the loop below tests first (neighbours with
+  // similar normals, both ways), one task per pair before it starts (some are never needed: the
+  // loop would not test a pair whose segment was absorbed first, so one thread sums lazily). A sum is a prefix of one sequential sum over
   // the segment's list, extended later where the list grew; whether it ends past the cap only
   // depends on the full sum (the terms are >= 0, so a partial mean past the cap stays past
   // it), so the loop decides exactly as if it had summed from scratch.
-  {
+  if (thread_count(exec) > 1) {
     std::vector<std::pair<int, int>> pairs;
     for (int s = 1; s <= count; ++s)
       for (int t : adj[s])

@@ -78,7 +78,9 @@ void secondary_segmentation(const Exec& exec, const Scan& scan, const Mesh& mesh
   const int count = static_cast<int>(planes.size());
   const size_t n = label.size();
   const float* xyz = scan.xyz.data();
-  const SegmentPoints members = group_by_label(label, count);
+  static thread_local SegmentPoints members_buffer, by_owner_buffer;
+  SegmentPoints& members = members_buffer;  // the tasks read this thread's buffers
+  group_by_label(exec, label.data(), n, count, members);
   std::vector<float> pl(4 * static_cast<size_t>(count));
   for (int k = 0; k < count; ++k) {
     for (int j = 0; j < 3; ++j) pl[4 * k + j] = static_cast<float>(planes[k].n[j]);
@@ -166,7 +168,8 @@ void secondary_segmentation(const Exec& exec, const Scan& scan, const Mesh& mesh
   // owner took, so the pieces of each owner are found on their own, one task per owner, from
   // its points in index order; the pieces of all owners, in the order of their seeds, are then
   // the pieces of one scan-wide pass over the seeds in index order.
-  const SegmentPoints by_owner = group_by_label(ws.owner, count);
+  SegmentPoints& by_owner = by_owner_buffer;
+  group_by_label(exec, owner, n, count, by_owner);
   struct Piece {
     uint32_t seed, begin, end;  ///< first point; its points are piece_points[begin, end)
     int32_t parent;
@@ -194,8 +197,10 @@ void secondary_segmentation(const Exec& exec, const Scan& scan, const Mesh& mesh
           q[tail++] = static_cast<uint32_t>(nb);
         });
       }
-      owner_pieces[k].push_back({seed, static_cast<uint32_t>(base + first),
-                                 static_cast<uint32_t>(base + tail), parent});
+      // Pieces too small to have been accepted in stage 3 are dropped (most are a few points).
+      if (static_cast<int>(tail - first) > params.min_points)
+        owner_pieces[k].push_back({seed, static_cast<uint32_t>(base + first),
+                                   static_cast<uint32_t>(base + tail), parent});
     }
   });
   std::vector<Piece> pieces;
@@ -204,12 +209,10 @@ void secondary_segmentation(const Exec& exec, const Scan& scan, const Mesh& mesh
             [](const Piece& a, const Piece& b) { return a.seed < b.seed; });
   std::vector<Plane> out_planes;
   std::vector<uint32_t> out_parent;
-  std::vector<Piece> kept;
+  const std::vector<Piece>& kept = pieces;
   for (const Piece& piece : pieces) {
-    if (static_cast<int>(piece.end - piece.begin) <= params.min_points) continue;
     out_planes.push_back(planes[piece.parent - 1]);
     out_parent.push_back(static_cast<uint32_t>(piece.parent - 1));
-    kept.push_back(piece);
   }
   parallel_for_tasks(exec, kept.size(), [&](size_t j) {
     for (uint32_t q = kept[j].begin; q < kept[j].end; ++q)
