@@ -171,17 +171,25 @@ TEST(CupecSpeed, FitEqualsPlaneMoments) {
 }
 
 TEST(CupecSpeed, ReusedStateGivesTheLabelsOfAFreshOne) {
+  // a and c have the same grid (181 x 361): a State reused at the same size keeps its scratch
+  // buffers without refilling them (init_state), so they must be back at rest after each call.
   const Input a = make_input(sim_scan("polyhedra"));
   const Input b = make_input(scenes::box_corner_scan(60, 80, 0.01, 0.003));
+  const Input c = make_input(sim_scan("office"));
+  ASSERT_EQ(a.scan.size(), c.scan.size());
   const Exec e{Backend::Tbb, 2};
-  std::vector<int32_t> fresh_a, fresh_b;
+  std::vector<int32_t> fresh_a, fresh_b, fresh_c;
   std::thread([&] {  // a new thread: a new thread_local State
     fresh_a = segment_cupec(e, a.scan, a.mesh, a.normals).label;
   }).join();
   std::thread([&] { fresh_b = segment_cupec(e, b.scan, b.mesh, b.normals).label; }).join();
+  std::thread([&] { fresh_c = segment_cupec(e, c.scan, c.mesh, c.normals).label; }).join();
   ASSERT_GT(*std::max_element(fresh_a.begin(), fresh_a.end()), 10);
+  ASSERT_GT(*std::max_element(fresh_c.begin(), fresh_c.end()), 10);
   for (int round = 0; round < 2; ++round) {  // this thread's State, reused across sizes
     EXPECT_EQ(segment_cupec(e, a.scan, a.mesh, a.normals).label, fresh_a);
+    EXPECT_EQ(segment_cupec(e, a.scan, a.mesh, a.normals).label, fresh_a);
+    EXPECT_EQ(segment_cupec(e, c.scan, c.mesh, c.normals).label, fresh_c);
     EXPECT_EQ(segment_cupec(e, b.scan, b.mesh, b.normals).label, fresh_b);
   }
 }

@@ -121,6 +121,7 @@ Segmentation segment_cupec(const Exec& exec, const Scan& scan, const Mesh& mesh,
     out.planes[d - 1] = f.ok ? f.plane : s.planes[id];
   }
   out.stage_ms.emplace_back("cupec fit", ms_since(t0));
+  s.scratch_at_rest = true;  // every stage left its scratch at rest (state.hpp)
   return out;
 }
 

@@ -39,6 +39,28 @@ PlaneFit State::fit(const int32_t* vertices, size_t count) const {
   return f;
 }
 
+namespace {
+
+/// usable[v] (point and normal finite) and tol[v] (criterion (2) threshold, metres; 0 when not
+/// usable) for v in [v0, v1). Branch-free so that it runs several vertices at a time; errno is
+/// not set by sqrt here (its result is the same), which would otherwise keep it scalar.
+[[gnu::optimize("no-math-errno")]] void usable_and_tol(
+    const float* xyz, const float* nrm, const Eigen::Vector3f& vp, double sigma_p, double per_m,
+    size_t v0, size_t v1, uint8_t* __restrict usable, float* __restrict tol) {
+  for (size_t v = v0; v < v1; ++v) {
+    const float* q = xyz + 3 * v;
+    const float* nv = nrm + 3 * v;
+    const bool ok = std::isfinite(q[0]) & std::isfinite(q[1]) & std::isfinite(q[2]) &
+                    std::isfinite(nv[0]) & std::isfinite(nv[1]) & std::isfinite(nv[2]);
+    usable[v] = ok;
+    const float dx = q[0] - vp.x(), dy = q[1] - vp.y(), dz = q[2] - vp.z();
+    const float range = std::sqrt(dx * dx + dy * dy + dz * dz);
+    tol[v] = ok ? static_cast<float>(sigma_p + per_m * range) : 0.0f;
+  }
+}
+
+}  // namespace
+
 void init_state(State& s, const Exec& exec, const Scan& scan, const Mesh& mesh,
                 const Normals& normals, const CupecParams& p) {
   const std::string who = scan.source.empty() ? std::string("segment_cupec") : scan.source;
@@ -62,45 +84,63 @@ void init_state(State& s, const Exec& exec, const Scan& scan, const Mesh& mesh,
   s.tri = mesh.tri.data();
   s.viewpoint = sensor_origin(scan).cast<double>();  // the normals face it too
   for (int k = 0; k < 6; ++k) s.delta[k] = kNeighbourOffsets[k][0] * s.cols + kNeighbourOffsets[k][1];
-  s.usable.assign(s.n, 0);
-  s.tol.assign(s.n, 0.0f);
-  s.nbr.assign(s.n, 0);
+  // Every entry of usable, tol and nbr is written below: no fill first.
+  s.usable.resize(s.n);
+  s.tol.resize(s.n);
+  s.nbr.resize(s.n);
   const float* xyz = s.xyz;
   const float* nrm = s.nrm;
   const Eigen::Vector3f vp = s.viewpoint.cast<float>();
-  // Per-vertex precomputation on exec's back-end: each item writes only its own entries.
-  parallel_for(exec, s.n, [&](size_t v) {
-    const bool ok = std::isfinite(xyz[3 * v]) && std::isfinite(xyz[3 * v + 1]) &&
-                    std::isfinite(xyz[3 * v + 2]) && std::isfinite(nrm[3 * v]) &&
-                    std::isfinite(nrm[3 * v + 1]) && std::isfinite(nrm[3 * v + 2]);
-    s.usable[v] = ok;
-    if (ok) {
-      const float dx = xyz[3 * v] - vp.x(), dy = xyz[3 * v + 1] - vp.y(), dz = xyz[3 * v + 2] - vp.z();
-      const float range = std::sqrt(dx * dx + dy * dy + dz * dz);
-      s.tol[v] = static_cast<float>(p.sigma_p + p.sigma_p_per_m * range);
-    }
+  // Per-vertex precomputation on exec's back-end: each block writes only its own entries.
+  detail::for_each_row_block(exec, s.rows, s.cols, [&](int r0, int r1) {
+    const size_t v0 = static_cast<size_t>(r0) * s.cols, v1 = static_cast<size_t>(r1) * s.cols;
+    usable_and_tol(xyz, nrm, vp, p.sigma_p, p.sigma_p_per_m, v0, v1, s.usable.data(), s.tol.data());
   });
   // Adjacency: keep bit k of v only when the neighbour is in the grid, usable, and has the
   // reverse bit, so every traversal below sees an undirected graph of usable vertices.
   const uint8_t* nb = mesh.nbr.data();
   const uint8_t* usable = s.usable.data();
   const int rows = s.rows, cols = s.cols;
+  auto checked = [&](int r, int c) {  // any vertex, with the bounds tests
+    const int v = r * cols + c;
+    uint8_t m = 0;
+    for (int k = 0; k < 6; ++k) {
+      if (!(nb[v] >> k & 1)) continue;
+      const int rr = r + kNeighbourOffsets[k][0], cc = c + kNeighbourOffsets[k][1];
+      if (rr < 0 || rr >= rows || cc < 0 || cc >= cols) continue;
+      const int u = rr * cols + cc;
+      const int back = (k + 3) % 6;
+      if ((nb[u] >> back & 1) && usable[u]) m |= static_cast<uint8_t>(1u << k);
+    }
+    return usable[v] ? m : uint8_t{0};
+  };
   detail::for_each_row_block(exec, rows, cols, [&](int r0, int r1) {
-    for (int r = r0; r < r1; ++r)
-      for (int c = 0; c < cols; ++c) {
-        const int v = r * cols + c;
-        if (!usable[v]) continue;
-        uint8_t m = 0;
-        for (int k = 0; k < 6; ++k) {
-          if (!(nb[v] >> k & 1)) continue;
-          const int rr = r + kNeighbourOffsets[k][0], cc = c + kNeighbourOffsets[k][1];
-          if (rr < 0 || rr >= rows || cc < 0 || cc >= cols) continue;
-          const int u = rr * cols + cc;
-          const int back = (k + 3) % 6;
-          if ((nb[u] >> back & 1) && usable[u]) m |= static_cast<uint8_t>(1u << k);
-        }
-        s.nbr[v] = m;
+    for (int r = r0; r < r1; ++r) {
+      const int row = r * cols;
+      if (r == 0 || r + 1 >= rows || cols < 3) {
+        for (int c = 0; c < cols; ++c) s.nbr[row + c] = checked(r, c);
+        continue;
       }
+      s.nbr[row] = checked(r, 0);
+      // Inside the grid every neighbour cell exists: the same bits, without a branch (bit k
+      // of v and bit (k + 3) % 6 of neighbour k, kNeighbourOffsets order).
+      const uint8_t *up = nb + row - cols, *mid = nb + row, *down = nb + row + cols;
+      const uint8_t *us_up = usable + row - cols, *us_mid = usable + row,
+                    *us_down = usable + row + cols;
+      uint8_t* __restrict out = s.nbr.data() + row;
+      const int c_end = cols - 1;
+      for (int c = 1; c < c_end; ++c) {
+        const unsigned m = mid[c];
+        const unsigned bits = (m & mid[c + 1] >> 3 & us_mid[c + 1] & 1u) |           // (0, +1)
+                              ((m >> 1 & down[c + 1] >> 4 & us_down[c + 1] & 1u) << 1) |  // (1, +1)
+                              ((m >> 2 & down[c] >> 5 & us_down[c] & 1u) << 2) |      // (1, 0)
+                              ((m >> 3 & mid[c - 1] & us_mid[c - 1] & 1u) << 3) |     // (0, -1)
+                              ((m >> 4 & up[c - 1] >> 1 & us_up[c - 1] & 1u) << 4) |  // (-1, -1)
+                              ((m >> 5 & up[c] >> 2 & us_up[c] & 1u) << 5);           // (-1, 0)
+        out[c] = static_cast<uint8_t>(bits & (0u - us_mid[c]));
+      }
+      s.nbr[row + cols - 1] = checked(r, cols - 1);
+    }
   });
   s.seg.assign(s.n, 0);
   s.planes.assign(1, Plane{});
@@ -117,11 +157,16 @@ void init_state(State& s, const Exec& exec, const Scan& scan, const Mesh& mesh,
   s.reach.resize(s.n);
   s.tri_dist.resize(2 * s.n);
   s.tri_parent.resize(2 * s.n);
-  s.cut_mask.assign(s.n, 0);
-  s.he_seen.assign(s.n, 0);
-  s.interior.assign(s.n, 0);
-  s.flow.assign(6 * s.n, 0);
-  s.role_cache.assign(s.n, State::kNoCachedRole);
+  // Scratch every stage returns to its rest state (all 0, role_cache kNoCachedRole) before it
+  // returns: filled only when the size changes or the last segmentation did not finish.
+  if (!s.scratch_at_rest || s.cut_mask.size() != s.n) {
+    s.cut_mask.assign(s.n, 0);
+    s.he_seen.assign(s.n, 0);
+    s.flow.assign(6 * s.n, 0);
+    s.role_cache.assign(s.n, State::kNoCachedRole);
+  }
+  s.interior.resize(s.n);  // set by expand_again before it is read
+  s.scratch_at_rest = false;  // segment_cupec sets it again when it finishes
 }
 
 }  // namespace dualmap::cupec

@@ -123,6 +123,9 @@ struct State {
   /// (bit 2), filled for the vertices in cut_touched and reset to kNoCachedRole after the cut.
   std::vector<uint8_t> role_cache;
   std::vector<int32_t> cut_touched;  ///< cut_component: G_i and its neighbours
+  /// True when cut_mask, he_seen, flow and role_cache are known to be at rest (a segmentation
+  /// with this State finished): init_state then skips refilling them.
+  bool scratch_at_rest = false;
   static constexpr uint8_t kNoCachedRole = 0xFF;
 
   Eigen::Vector3d point(int v) const {
