@@ -137,6 +137,20 @@ TEST(CupecSpeed, NoiseResidualsEqualTheReferencePerVertex) {
   }
 }
 
+// With no range term every usable vertex has the same criterion (2) threshold and the tests
+// read it from State::tol_uniform; a range term of 1e-12 per metre rounds to the same float
+// thresholds but takes the per-vertex path: the labels must agree.
+TEST(CupecSpeed, UniformThresholdGivesThePerVertexLabels) {
+  const Input in = make_input(sim_scan("polyhedra"));
+  const Exec e{Backend::Serial, 1};
+  CupecParams p;
+  p.sigma_p = 0.015;
+  const std::vector<int32_t> uniform = segment_cupec(e, in.scan, in.mesh, in.normals, p).label;
+  p.sigma_p_per_m = 1e-12;
+  EXPECT_EQ(segment_cupec(e, in.scan, in.mesh, in.normals, p).label, uniform);
+  ASSERT_GT(*std::max_element(uniform.begin(), uniform.end()), 10);
+}
+
 TEST(CupecSpeed, FitEqualsPlaneMoments) {
   const Input in = make_input(scenes::box_corner_scan(60, 80, 0.01, 0.003));
   cupec::State s;

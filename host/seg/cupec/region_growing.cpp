@@ -19,7 +19,6 @@ void grow_pass(State& s, int seed, const Plane& plane, bool normal_test,
   int32_t* seg = s.seg.data();
   const uint8_t* nbr = s.nbr.data();
   const float* xyz = s.xyz;
-  const float* tol = s.tol.data();
   seg[seed] = State::kGrowing;
   out.push_back(seed);
   // Criterion (2) exactly as State::criterion2 computes it (same operations, same order).
@@ -36,7 +35,8 @@ void grow_pass(State& s, int seed, const Plane& plane, bool normal_test,
       }
       const float* p = xyz + 3 * static_cast<size_t>(u);
       const double e = nx * p[0] + ny * p[1] + nz * p[2] - d;
-      if (!(e <= tol[u] && e >= -tol[u]) || (normal_test && !s.criterion3(plane, u))) continue;
+      const float t = s.tolerance(u);
+      if (!(e <= t && e >= -t) || (normal_test && !s.criterion3(plane, u))) continue;
       seg[u] = State::kGrowing;
       out.push_back(u);
     }

@@ -1,5 +1,6 @@
 #include "host/seg/cupec/state.hpp"
 
+#include <atomic>
 #include <cmath>
 
 #include "host/core/error.hpp"
@@ -42,11 +43,12 @@ PlaneFit State::fit(const int32_t* vertices, size_t count) const {
 namespace {
 
 /// usable[v] (point and normal finite) and tol[v] (criterion (2) threshold, metres; 0 when not
-/// usable) for v in [v0, v1). Branch-free so that it runs several vertices at a time; errno is
-/// not set by sqrt here (its result is the same), which would otherwise keep it scalar.
-[[gnu::optimize("no-math-errno")]] void usable_and_tol(
-    const float* xyz, const float* nrm, const Eigen::Vector3f& vp, double sigma_p, double per_m,
-    size_t v0, size_t v1, uint8_t* __restrict usable, float* __restrict tol) {
+/// usable) for v in [v0, v1). Branch-free so that it runs several vertices at a time. Returns
+/// whether every usable vertex's tol equals `uniform`.
+bool usable_and_tol(const float* xyz, const float* nrm, const Eigen::Vector3f& vp, double sigma_p,
+                    double per_m, float uniform, size_t v0, size_t v1, uint8_t* __restrict usable,
+                    float* __restrict tol) {
+  bool all_uniform = true;
   for (size_t v = v0; v < v1; ++v) {
     const float* q = xyz + 3 * v;
     const float* nv = nrm + 3 * v;
@@ -55,8 +57,11 @@ namespace {
     usable[v] = ok;
     const float dx = q[0] - vp.x(), dy = q[1] - vp.y(), dz = q[2] - vp.z();
     const float range = std::sqrt(dx * dx + dy * dy + dz * dz);
-    tol[v] = ok ? static_cast<float>(sigma_p + per_m * range) : 0.0f;
+    const float t = static_cast<float>(sigma_p + per_m * range);
+    tol[v] = ok ? t : 0.0f;
+    all_uniform &= !ok || t == uniform;
   }
+  return all_uniform;
 }
 
 }  // namespace
@@ -92,10 +97,17 @@ void init_state(State& s, const Exec& exec, const Scan& scan, const Mesh& mesh,
   const float* nrm = s.nrm;
   const Eigen::Vector3f vp = s.viewpoint.cast<float>();
   // Per-vertex precomputation on exec's back-end: each block writes only its own entries.
+  // tol_uniform: the threshold of every usable vertex when they are all the same (no
+  // range-proportional term), so that the criterion (2) tests need not load tol[v].
+  const float uniform = static_cast<float>(p.sigma_p);
+  std::atomic<bool> all_uniform{p.sigma_p_per_m == 0};
   detail::for_each_row_block(exec, s.rows, s.cols, [&](int r0, int r1) {
     const size_t v0 = static_cast<size_t>(r0) * s.cols, v1 = static_cast<size_t>(r1) * s.cols;
-    usable_and_tol(xyz, nrm, vp, p.sigma_p, p.sigma_p_per_m, v0, v1, s.usable.data(), s.tol.data());
+    if (!usable_and_tol(xyz, nrm, vp, p.sigma_p, p.sigma_p_per_m, uniform, v0, v1,
+                        s.usable.data(), s.tol.data()))
+      all_uniform.store(false, std::memory_order_relaxed);
   });
+  s.tol_uniform = all_uniform.load() ? uniform : NAN;
   // Adjacency: keep bit k of v only when the neighbour is in the grid, usable, and has the
   // reverse bit, so every traversal below sees an undirected graph of usable vertices.
   const uint8_t* nb = mesh.nbr.data();

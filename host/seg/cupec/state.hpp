@@ -5,6 +5,7 @@
 // and the MST merging are the host's serial stage).
 #include <Eigen/Core>
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -89,6 +90,10 @@ struct State {
   std::vector<uint8_t> nbr;    ///< adjacency bits: symmetric, in bounds, usable vertices only
   std::vector<uint8_t> usable; ///< 1 when the vertex has a point and a unit normal
   std::vector<float> tol;      ///< criterion (2) threshold of each vertex, metres
+  /// tol[v] of every usable vertex when they are all equal (sigma_p_per_m = 0), else NaN.
+  float tol_uniform = NAN;
+  /// tol[v] for a usable vertex v, read from tol_uniform when that is set.
+  float tolerance(int v) const { return tol_uniform == tol_uniform ? tol_uniform : tol[v]; }
   int delta[6] = {};           ///< index offset of neighbour direction k (kNeighbourOffsets)
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();  ///< sensor_origin(scan)
 
@@ -139,8 +144,9 @@ struct State {
     return pl.n.x() * xyz[3 * v] + pl.n.y() * xyz[3 * v + 1] + pl.n.z() * xyz[3 * v + 2] - pl.d;
   }
   bool criterion2(const Plane& pl, int v) const {
-    double e = distance(pl, v);
-    return e <= tol[v] && e >= -tol[v];
+    const double e = distance(pl, v);
+    const float t = tolerance(v);
+    return e <= t && e >= -t;
   }
   /// Criterion (3): ||n_v - n|| <= sigma_n.
   bool criterion3(const Plane& pl, int v) const {
