@@ -2,10 +2,14 @@
 // mesh edge. The edge length and the normals' dot product read the same from either end (the
 // difference vector only changes sign, exactly), so each edge is measured once, by the vertex
 // it leaves in a forward direction (k = 0, 1, 2: right, down-right, down), which also makes the
-// tests of the far end (its own distance limit, condition 4 with its own normal). Three passes,
-// one vertex per work item: limits, forward edges, then each vertex gathers its backward bits.
+// tests of the far end (its own distance limit, condition 4 with its own normal). Three passes:
+// limits (one vertex per work item), forward edges (one row per work item, one straight loop per
+// direction), then each vertex gathers its backward bits.
 #include "host/seg/przybylski/edges.hpp"
 
+#include "host/seg/przybylski/tasks.hpp"
+
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -25,54 +29,53 @@ float step_limit(const float* xyz, const uint8_t* nbr, float ox, float oy, float
   return params.max_step + params.max_step_rel * range;
 }
 
-/// The forward edges of vertex i: its own bits k = 0..2 (returned in near_mask, primary_mask)
-/// and, for each far end j, the bits j gets for the edge back to i (back: near in bits 0-2,
-/// primary in bits 3-5, bit k standing for the edge of direction k). Plain arithmetic; the
-/// masks are built in registers and stored once.
-void forward_edges(const float* xyz, const float* nrm, const uint8_t* nbr, const float* limit,
-                   int rows, int cols, const PrzybylskiParams& params, size_t i,
-                   uint8_t& near_mask, uint8_t& primary_mask, uint8_t& back) {
-  unsigned near_i = 0, primary_i = 0, near_j = 0, primary_j = 0;
+/// The forward edges of direction K (0 right, 1 down-right, 2 down) leaving the vertices of
+/// row r whose far end is in the grid: for each such vertex i and far end j = i + step, bit K of
+/// i's near and primary masks and, for j, the bits it gets for the edge back to i (back: near
+//// in bit K, primary in bit K + 3). A straight loop over the row with the conditions combined
+/// without branches (an edge that neither end has gets no bit: each bit needs its end's at_*);
+/// the arithmetic is the same per edge.
+constexpr float kFloatMax = std::numeric_limits<float>::max();
+
+template <int K>
+void forward_row(const float* xyz, const float* nrm, const uint8_t* nbr, const float* limit,
+                 int rows, int cols, const PrzybylskiParams& params, int r, uint8_t* near_mask,
+                 uint8_t* primary_mask, uint8_t* back) {
+  if (K >= 1 && r + 1 >= rows) return;
+  const size_t step = K == 0 ? 1 : K == 1 ? static_cast<size_t>(cols) + 1 : static_cast<size_t>(cols);
+  const int end = K == 2 ? cols : cols - 1;
   const float min_normal_dot = params.min_normal_dot;
   const float max_step_normal_dot = params.max_step_normal_dot;
-  const int r = static_cast<int>(i / static_cast<size_t>(cols));
-  const int c = static_cast<int>(i % static_cast<size_t>(cols));
-  const float li = limit[i];
-  for (int k = 0; k < 3; ++k) {
-    const int rr = r + kNeighbourOffsets[k][0], cc = c + kNeighbourOffsets[k][1];
-    if (rr >= rows || cc >= cols) continue;  // forward offsets are >= 0
-    const size_t j = static_cast<size_t>(rr) * static_cast<size_t>(cols) + static_cast<size_t>(cc);
-    const float lj = limit[j];
+  const size_t base = static_cast<size_t>(r) * static_cast<size_t>(cols);
+  for (int c = 0; c < end; ++c) {
+    const size_t i = base + static_cast<size_t>(c), j = i + step;
+    const float li = limit[i], lj = limit[j];
     // Each end tests the edge only if the edge is in its mesh neighbours and it is valid.
-    const bool at_i = ((nbr[i] >> k) & 1u) && !std::isnan(li);
-    const bool at_j = ((nbr[j] >> (k + 3)) & 1u) && !std::isnan(lj);
-    if (!at_i && !at_j) continue;
+    // (x == x: not NaN; |x| <= FLT_MAX: finite. Plain comparisons keep the loop branch-free.)
+    const bool at_i = ((nbr[i] >> K) & 1u) & (li == li);
+    const bool at_j = ((nbr[j] >> (K + 3)) & 1u) & (lj == lj);
     const float dx = xyz[3 * j] - xyz[3 * i], dy = xyz[3 * j + 1] - xyz[3 * i + 1],
                 dz = xyz[3 * j + 2] - xyz[3 * i + 2];
     const float dist = std::sqrt(dx * dx + dy * dy + dz * dz);
-    const float* ni = &nrm[3 * i];
-    const float* nj = &nrm[3 * j];
+    const float ni0 = nrm[3 * i], ni1 = nrm[3 * i + 1], ni2 = nrm[3 * i + 2];
+    const float nj0 = nrm[3 * j], nj1 = nrm[3 * j + 1], nj2 = nrm[3 * j + 2];
     // Condition 3, the same from both ends (products commute, the sum runs in the same order).
-    const float dot_n = ni[0] * nj[0] + ni[1] * nj[1] + ni[2] * nj[2];
-    const bool normals = std::isfinite(ni[0]) & std::isfinite(nj[0]) &
+    const float dot_n = ni0 * nj0 + ni1 * nj1 + ni2 * nj2;
+    const bool normals = (std::fabs(ni0) <= kFloatMax) & (std::fabs(nj0) <= kFloatMax) &
                          (std::fabs(dot_n) > min_normal_dot);
     // Condition 4 with each end's normal (a duplicate point has no step); seen from j the step
     // is -d, which only flips the sign under the fabs.
     const bool flat_step = !(dist > 0.0f);
     const bool tangent_i =
-        flat_step | (std::fabs((ni[0] * dx + ni[1] * dy + ni[2] * dz) / dist) < max_step_normal_dot);
+        flat_step | (std::fabs((ni0 * dx + ni1 * dy + ni2 * dz) / dist) < max_step_normal_dot);
     const bool tangent_j =
-        flat_step | (std::fabs((nj[0] * dx + nj[1] * dy + nj[2] * dz) / dist) < max_step_normal_dot);
+        flat_step | (std::fabs((nj0 * dx + nj1 * dy + nj2 * dz) / dist) < max_step_normal_dot);
     // Condition 2 with each end's limit (NaN: an invalid end fails).
     const bool close_i = at_i & (dist < li), close_j = at_j & (dist < lj);
-    near_i |= static_cast<unsigned>(close_i) << k;
-    primary_i |= static_cast<unsigned>(close_i & normals & tangent_i) << k;
-    near_j |= static_cast<unsigned>(close_j) << k;
-    primary_j |= static_cast<unsigned>(close_j & normals & tangent_j) << k;
+    near_mask[i] |= static_cast<uint8_t>(close_i << K);
+    primary_mask[i] |= static_cast<uint8_t>((close_i & normals & tangent_i) << K);
+    back[i] |= static_cast<uint8_t>((close_j << K) | ((close_j & normals & tangent_j) << (K + 3)));
   }
-  near_mask = static_cast<uint8_t>(near_i);
-  primary_mask = static_cast<uint8_t>(primary_i);
-  back = static_cast<uint8_t>(near_j | (primary_j << 3));
 }
 
 }  // namespace
@@ -100,8 +103,19 @@ EdgeMasks edge_masks(const Exec& exec, const Scan& scan, const Mesh& mesh, const
   parallel_for(exec, n, [&](size_t i) {
     lim[i] = step_limit(xyz, nbr, o.x(), o.y(), o.z(), params, i);
   });
-  parallel_for(exec, n, [&](size_t i) {
-    forward_edges(xyz, nrm, nbr, lim, rows, cols, params, i, m.near[i], m.primary[i], bk[i]);
+  // The forward edges, one row per work item (each writes only its row's masks).
+  uint8_t* const near_mask = m.near.data();
+  uint8_t* const primary_mask = m.primary.data();
+  // (parallel_for_tasks: a parallel_for over 181 rows would be one chunk of the back-ends.)
+  parallel_for_tasks(exec, static_cast<size_t>(rows), [&](size_t rr) {
+    const int r = static_cast<int>(rr);
+    const size_t base = rr * static_cast<size_t>(cols);
+    std::fill(near_mask + base, near_mask + base + cols, uint8_t{0});
+    std::fill(primary_mask + base, primary_mask + base + cols, uint8_t{0});
+    std::fill(bk + base, bk + base + cols, uint8_t{0});
+    forward_row<0>(xyz, nrm, nbr, lim, rows, cols, params, r, near_mask, primary_mask, bk);
+    forward_row<1>(xyz, nrm, nbr, lim, rows, cols, params, r, near_mask, primary_mask, bk);
+    forward_row<2>(xyz, nrm, nbr, lim, rows, cols, params, r, near_mask, primary_mask, bk);
   });
   // Each vertex takes the bits its backward neighbours (directions k + 3) made for it.
   parallel_for(exec, n, [&](size_t j) {
