@@ -6,6 +6,7 @@
 #include <string>
 
 #include "host/core/error.hpp"
+#include "host/seg/przybylski/tasks.hpp"
 #include "host/simplify/mesh_builder.hpp"
 
 namespace dualmap {
@@ -65,7 +66,8 @@ std::vector<size_t> seam_triangles(const Mesh& mesh, const Segmentation& seg,
   auto at = [&](size_t g) { return Eigen::Vector3d(xyz[3 * g], xyz[3 * g + 1], xyz[3 * g + 2]); };
   // Rows in parallel, each into its own list; the lists are joined in row order.
   std::vector<std::vector<size_t>> by_row(static_cast<size_t>(mesh.rows - 1));
-  parallel_for(exec, by_row.size(), [&](size_t r) {
+  // One row per task (parallel_for would make a few hundred rows one chunk).
+  przybylski::parallel_for_tasks(exec, by_row.size(), [&](size_t r) {
     for (size_t c = 0; c + 1 < cols; ++c) {
       const size_t a = r * cols + c;
       for (uint8_t t : {kTriUpper, kTriLower}) {

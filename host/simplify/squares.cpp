@@ -57,9 +57,10 @@ PlanarMesh squares(const Mesh& mesh, const Segmentation& seg, const std::vector<
   char* const taken = taken_buffer.data();
   char* const in_fan = in_fan_buffer.data();
   // A cell belongs to segment k when both its triangles do; cell_tri: which of its triangles
-  // lie in its top-left vertex's segment. One row per work item.
+  // lie in its top-left vertex's segment. One row per task (a parallel_for over a few hundred
+  // rows would be one chunk of the back-ends).
   std::vector<uint32_t> row_triangles(static_cast<size_t>(crows), 0);
-  parallel_for(exec, static_cast<size_t>(crows), [&](size_t rr) {
+  przybylski::parallel_for_tasks(exec, static_cast<size_t>(crows), [&](size_t rr) {
     const int r = static_cast<int>(rr);
     for (int c = 0; c < ccols; ++c) {
       const size_t a = vid(r, c);
@@ -112,7 +113,7 @@ PlanarMesh squares(const Mesh& mesh, const Segmentation& seg, const std::vector<
   });
   // The fates of the grid triangles outside every fan (the output keeps them), one row per work
   // item: they read only the vertex positions.
-  parallel_for(exec, static_cast<size_t>(crows), [&](size_t rr) {
+  przybylski::parallel_for_tasks(exec, static_cast<size_t>(crows), [&](size_t rr) {
     const int r = static_cast<int>(rr);
     for (int c = 0; c < ccols; ++c) {
       const size_t ci = cid(r, c);

@@ -66,7 +66,12 @@ std::vector<std::vector<int>> segment_adjacency(const Exec& exec, const Mesh& me
   std::vector<uint64_t> keys;
   std::mutex keys_mutex;
   const long cols = mesh.cols;
-  parallel_for_chunks(exec, static_cast<size_t>(std::max(mesh.rows, 0)), [&](size_t r0, size_t r1) {
+  // Blocks of 16 rows, one task each (parallel_for_chunks would make all 181 rows of a scan
+  // one chunk).
+  constexpr size_t kRowsPerTask = 16;
+  const size_t row_count = static_cast<size_t>(std::max(mesh.rows, 0));
+  parallel_for_tasks(exec, (row_count + kRowsPerTask - 1) / kRowsPerTask, [&](size_t block) {
+    const size_t r0 = block * kRowsPerTask, r1 = std::min(row_count, r0 + kRowsPerTask);
     std::vector<uint64_t> local;
     for (int r = static_cast<int>(r0); r < static_cast<int>(r1); ++r)
       for (int c = 0; c < mesh.cols; ++c) {
