@@ -30,7 +30,7 @@ TEST(CupecMinCut, MatchesBruteForceOnSmallGrids) {
     cupec::init_state(s, {Backend::Serial, 1}, scan, mesh, normals, params);
     // Roles: column 0 is F (segment 1), the last column F'' (segment 2 outside G), the rest
     // G_i (segment 2, in G, component 0) except a few random F or F'' vertices among them.
-    s.in_g.clear();
+    // s.in_g is empty after init_state (at rest)
     s.comp.clear();
     std::vector<int32_t> gi;
     for (int r = 0; r < rows; ++r)

@@ -37,6 +37,7 @@ ExpandStats expand_segment(State& s, int32_t f, const std::vector<int32_t>& fron
   };
   for (int32_t v : frontier) enqueue_neighbours(v);
   std::vector<int32_t>& g = s.list_b;
+  g.clear();  // in_g is empty on entry (at rest) and emptied before return
   std::vector<int32_t>& comp_verts = s.list_c;
   for (size_t qh = 0; qh < q_seg.size(); ++qh) {  // lines 3-4, 22: until Q is empty
     const int32_t fp = q_seg[qh];
@@ -45,8 +46,8 @@ ExpandStats expand_segment(State& s, int32_t f, const std::vector<int32_t>& fron
     // Line 5: grow F into F' by criterion (2) only. The pseudo-code says (2) and (3), the text
     // says (3) is left out "because normals are often corrupted by noise and, therefore,
     // including the condition (3) ... results in noisy segment boundaries"; we follow the text.
+    for (int32_t v : g) s.in_g.erase(v);  // the last step's G (its other vertices left G)
     g.clear();
-    s.in_g.clear();
     for (int32_t at = s.link_head.get(fp, -1); at >= 0; at = s.link_next[at]) {
       const int32_t v = s.link_v[at];
       if (at > 0 && s.link_v[at - 1] == v && s.link_next[at - 1] == at) continue;  // same v again
@@ -136,6 +137,7 @@ ExpandStats expand_segment(State& s, int32_t f, const std::vector<int32_t>& fron
       s.for_each_neighbour(v, [&](int u, int) { s.interior[u] = 0; });
     }
   }
+  for (int32_t v : g) s.in_g.erase(v);  // back at rest
   return st;
 }
 

@@ -46,6 +46,21 @@ class StampSet {
   uint32_t epoch_ = 1;
 };
 
+/// A set of indices in [0, n) as one byte each (a quarter of StampSet's memory, for sets that
+/// are probed often at random); the owner clears it by erasing what it inserted.
+class FlagSet {
+ public:
+  /// Makes the set hold indices [0, n), empty.
+  void reset(size_t n) { flag_.assign(n, 0); }
+  size_t size() const { return flag_.size(); }
+  bool contains(size_t i) const { return flag_[i] != 0; }
+  void insert(size_t i) { flag_[i] = 1; }
+  void erase(size_t i) { flag_[i] = 0; }
+
+ private:
+  std::vector<uint8_t> flag_;
+};
+
 /// A map index -> T over [0, n) that clears in O(1) (unset entries read as `fallback`). Each
 /// entry keeps its stamp next to its value, so a lookup reads one cache line.
 template <class T>
@@ -114,7 +129,9 @@ struct State {
   StampMap<Reach> reach;
   std::vector<int32_t> seg_queue, comp_start, cycle, runs, moved, bucket_now, bucket_next,
       frontier, comp_one;
-  StampSet visited, in_g, queued_seg;
+  StampSet visited, queued_seg;
+  /// G of the ExpandSegment step running (Alg. 2 line 5); empty between steps (at rest).
+  FlagSet in_g;
   StampMap<int32_t> comp, dist, parent, tri_dist, tri_parent;
   StampMap<int32_t> link_head, link_tail;  ///< ExpandSegment: per segment id, its F-vertex list
   std::vector<int32_t> link_v, link_next;  ///< the lists' entries: vertex, next entry (-1 ends)
@@ -128,7 +145,7 @@ struct State {
   /// (bit 2), filled for the vertices in cut_touched and reset to kNoCachedRole after the cut.
   std::vector<uint8_t> role_cache;
   std::vector<int32_t> cut_touched;  ///< cut_component: G_i and its neighbours
-  /// True when cut_mask, he_seen, flow and role_cache are known to be at rest (a segmentation
+  /// True when cut_mask, he_seen, flow, role_cache and in_g are known to be at rest (a segmentation
   /// with this State finished): init_state then skips refilling them.
   bool scratch_at_rest = false;
   static constexpr uint8_t kNoCachedRole = 0xFF;
