@@ -8,8 +8,9 @@ namespace {
 /// One breadth-first pass: from `seed`, add adjacent unassigned vertices satisfying criteria
 /// (2) and, when normal_test, (3) for `plane`. `out` doubles as the BFS queue. The seed itself is always in
 /// (Alg. 1 line 6: F_j <- P_i).
-/// The vertices taken are marked kGrowing in s.seg while the pass runs (one load tells
-/// "assigned or already taken"), and reset to 0 (still in A) before it returns. `frontier`
+/// The vertices taken are marked kGrowing in s.seg while the pass runs, those that failed the
+/// criteria kRejected (one load tells "assigned, taken or failed"), all reset to 0 (still in
+/// A) before it returns. `frontier`
 /// gets those of `out` (in out's order) with a mesh neighbour in an earlier segment: read from
 /// the same loads, and the only members ExpandSegment's queue Q starts from.
 void grow_pass(State& s, int seed, const Plane& plane, bool normal_test,
@@ -19,6 +20,8 @@ void grow_pass(State& s, int seed, const Plane& plane, bool normal_test,
   int32_t* seg = s.seg.data();
   const uint8_t* nbr = s.nbr.data();
   const float* xyz = s.xyz;
+  std::vector<int32_t>& rejected = s.list_h;
+  rejected.clear();
   seg[seed] = State::kGrowing;
   out.push_back(seed);
   // Criterion (2) exactly as State::criterion2 computes it (same operations, same order).
@@ -36,13 +39,18 @@ void grow_pass(State& s, int seed, const Plane& plane, bool normal_test,
       const float* p = xyz + 3 * static_cast<size_t>(u);
       const double e = nx * p[0] + ny * p[1] + nz * p[2] - d;
       const float t = s.tolerance(u);
-      if (!(e <= t && e >= -t) || (normal_test && !s.criterion3(plane, u))) continue;
+      if (!(e <= t && e >= -t) || (normal_test && !s.criterion3(plane, u))) {
+        seg[u] = State::kRejected;  // the test is the same from any neighbour: not again
+        rejected.push_back(u);
+        continue;
+      }
       seg[u] = State::kGrowing;
       out.push_back(u);
     }
     if (touches_other) frontier.push_back(v);
   }
   for (int32_t v : out) seg[v] = 0;
+  for (int32_t v : rejected) seg[v] = 0;
 }
 
 }  // namespace

@@ -116,11 +116,12 @@ struct State {
   /// s.seg of a vertex taken by the growth pass now running (region_growing.cpp; never seen
   /// outside it).
   static constexpr int32_t kGrowing = -1;
+  static constexpr int32_t kRejected = -2;  ///< failed the growth pass's criteria (same scope)
   std::vector<Plane> planes;   ///< planes[id]; index 0 unused
   std::vector<int32_t> size;   ///< points per segment id
 
   // Scratch, reused by every call of every stage.
-  std::vector<int32_t> queue, list_a, list_b, list_c, list_d, list_e, list_f, list_g;
+  std::vector<int32_t> queue, list_a, list_b, list_c, list_d, list_e, list_f, list_g, list_h;
   std::vector<int32_t> order, count, dense, sorted;  ///< segment_cupec's seed order and labels
   std::vector<int32_t> uf, uf_count;              ///< union-find scratch (Connect)
   struct Link { int32_t length, a, b; };           ///< a candidate MST edge (Connect)
