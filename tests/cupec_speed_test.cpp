@@ -151,6 +151,31 @@ TEST(CupecSpeed, UniformThresholdGivesThePerVertexLabels) {
   ASSERT_GT(*std::max_element(uniform.begin(), uniform.end()), 10);
 }
 
+// The result's planes are the least-squares fits of the final point sets (ascending vertex
+// order), whether segment_cupec computed them at the end or reused expand_again's fit of a
+// segment no point entered or left since.
+TEST(CupecSpeed, PlanesAreTheFitsOfTheFinalPointSets) {
+  for (const char* scene : {"office", "polyhedra"}) {
+    const Input in = make_input(sim_scan(scene));
+    const Exec e{Backend::Serial, 1};
+    const Segmentation seg = segment_cupec(e, in.scan, in.mesh, in.normals);
+    ASSERT_GT(seg.segment_count(), 10);
+    cupec::State s;
+    CupecParams p;
+    p.sigma_p = 0.01;
+    cupec::init_state(s, e, in.scan, in.mesh, in.normals, p);
+    for (int d = 1; d <= seg.segment_count(); ++d) {
+      std::vector<int32_t> points;
+      for (size_t v = 0; v < seg.label.size(); ++v)
+        if (seg.label[v] == d) points.push_back(static_cast<int32_t>(v));
+      const PlaneFit f = s.fit(points);
+      ASSERT_TRUE(f.ok) << scene << " segment " << d;
+      EXPECT_EQ(seg.planes[d - 1].n, f.plane.n) << scene << " segment " << d;
+      EXPECT_EQ(seg.planes[d - 1].d, f.plane.d) << scene << " segment " << d;
+    }
+  }
+}
+
 TEST(CupecSpeed, FitEqualsPlaneMoments) {
   const Input in = make_input(scenes::box_corner_scan(60, 80, 0.01, 0.003));
   cupec::State s;

@@ -114,10 +114,15 @@ Segmentation segment_cupec(const Exec& exec, const Scan& scan, const Mesh& mesh,
   for (size_t v = 0; v < s.n; ++v)
     if (out.label[v] > 0) sorted[fill[out.label[v]]++] = static_cast<int32_t>(v);
   out.planes.resize(static_cast<size_t>(k));
+  const bool have_last_fit = s.last_fit.size() == ids;  // expand_again ran (expand_segment.cpp)
   for (size_t id = 1; id < ids; ++id) {
     if (dense[id] == 0) continue;
     const int32_t d = dense[id];
-    const PlaneFit f = s.fit(sorted.data() + offset[d], static_cast<size_t>(offset[d + 1] - offset[d]));
+    // A segment untouched since expand_again fitted it has the same points in the same
+    // (ascending) order: the same fit, already computed.
+    const PlaneFit f = have_last_fit && s.last_fit[id].ok
+                           ? s.last_fit[id]
+                           : s.fit(sorted.data() + offset[d], static_cast<size_t>(offset[d + 1] - offset[d]));
     out.planes[d - 1] = f.ok ? f.plane : s.planes[id];
   }
   out.stage_ms.emplace_back("cupec fit", ms_since(t0));

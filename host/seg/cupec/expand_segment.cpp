@@ -129,6 +129,8 @@ ExpandStats expand_segment(State& s, int32_t f, const std::vector<int32_t>& fron
     // adjacent to the vertices F took.
     s.size[fp] -= static_cast<int32_t>(moved.size());
     s.size[f] += static_cast<int32_t>(moved.size());
+    if (!moved.empty() && !s.last_fit.empty())  // expand_again's fits of both are stale
+      s.last_fit[fp].ok = s.last_fit[f].ok = false;
     st.taken += static_cast<int>(moved.size());
     for (int32_t v : moved) {
       enqueue_neighbours(v);
@@ -155,6 +157,7 @@ ExpandStats expand_again(State& s) {
   // office 0.0147 -> 0.0111 (plain growth 0.0301), polyhedra 0.0155 -> 0.0066 (0.0421).
   ExpandStats total;
   const size_t ids = s.planes.size();
+  s.last_fit.assign(ids, PlaneFit{});
   // The segments' vertices, bucketed by segment id at the start of the pass. Until its turn a
   // segment only loses vertices (to the earlier ones expanding), so its bucket less those
   // lost is its point set when its turn comes; expand_segment appends what it then takes.
@@ -200,6 +203,7 @@ ExpandStats expand_again(State& s) {
     if (members.size() >= 3) {
       const PlaneFit fit = s.fit(members);
       if (fit.ok) s.planes[f] = fit.plane;
+      s.last_fit[f] = fit;
     }
     const ExpandStats st = expand_segment(s, f, frontier);
     total.neighbours += st.neighbours;

@@ -157,6 +157,7 @@ void init_state(State& s, const Exec& exec, const Scan& scan, const Mesh& mesh,
   s.seg.assign(s.n, 0);
   s.planes.assign(1, Plane{});
   s.size.assign(1, 0);
+  s.last_fit.clear();
   s.queue.clear();
   s.visited.resize(s.n);
   s.queued_seg.resize(s.n + 1);  // segment ids are at most n

@@ -119,6 +119,9 @@ struct State {
   static constexpr int32_t kRejected = -2;  ///< failed the growth pass's criteria (same scope)
   std::vector<Plane> planes;   ///< planes[id]; index 0 unused
   std::vector<int32_t> size;   ///< points per segment id
+  /// expand_again's least-squares fit of segment id's points (ascending vertex order), while
+  /// no point has entered or left it since (ok = false otherwise): the final fit reuses it.
+  std::vector<PlaneFit> last_fit;
 
   // Scratch, reused by every call of every stage.
   std::vector<int32_t> queue, list_a, list_b, list_c, list_d, list_e, list_f, list_g, list_h;
