@@ -2,11 +2,13 @@
 #include "host/simplify/refine.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <string>
 
 #include "host/core/error.hpp"
 #include "host/seg/przybylski/neighbours.hpp"
+#include "host/seg/przybylski/tasks.hpp"
 
 namespace dualmap {
 namespace {
@@ -40,7 +42,9 @@ bool corner_point(const Plane& a, const Plane& b, const Plane& c, Eigen::Vector3
 std::vector<float> refine_segments(const Exec& exec, const Scan& scan, const Mesh& mesh,
                                    const Segmentation& seg, const RefineParams& params) {
   const size_t n = scan.size();
-  if (seg.label.size() != n || mesh.nbr.size() != n || scan.xyz.size() != 3 * n)
+  if (seg.label.size() != n || mesh.nbr.size() != n || scan.xyz.size() != 3 * n ||
+      mesh.rows < 0 || mesh.cols < 0 ||
+      static_cast<size_t>(mesh.rows) * static_cast<size_t>(mesh.cols) != n)
     throw Error("refine", "segmentation, mesh and scan sizes disagree");
   const int count = seg.segment_count();
   for (int32_t l : seg.label)
@@ -48,8 +52,10 @@ std::vector<float> refine_segments(const Exec& exec, const Scan& scan, const Mes
   // Smoothing: each segment point onto its plane along the plane normal, by d_i; then edge
   // improvement of that smoothed point. A vertex reads only its own position and its
   // neighbours' labels, so one pass writes the output (order-free, any back-end).
+  // One row per task (a row knows its vertices' grid positions: no division per vertex).
   std::vector<float> out(scan.xyz);
-  parallel_for(exec, n, [&](size_t i) {
+  const int cols = mesh.cols;
+  auto refine_vertex = [&](size_t i, int r, int c) {
     const int a = seg.label[i];
     if (a <= 0 || !scan.valid(i)) return;
     const Plane& pa = seg.planes[a - 1];
@@ -59,7 +65,7 @@ std::vector<float> refine_segments(const Exec& exec, const Scan& scan, const Mes
     const Eigen::Vector3d p = q.cast<float>().cast<double>();
     for (int j = 0; j < 3; ++j) out[3 * i + j] = static_cast<float>(p[j]);
     int others[6], m = 0;
-    przybylski::for_each_neighbour(mesh, i, [&](size_t j) {
+    przybylski::for_each_neighbour(mesh, i, r, c, [&](size_t j) {
       const int b = seg.label[j];
       if (b <= 0 || b == a) return;
       for (int t = 0; t < m; ++t)
@@ -91,6 +97,10 @@ std::vector<float> refine_segments(const Exec& exec, const Scan& scan, const Mes
       }
     if (!moved) return;
     for (int j = 0; j < 3; ++j) out[3 * i + j] = static_cast<float>(target[j]);
+  };
+  przybylski::parallel_for_tasks(exec, static_cast<size_t>(std::max(mesh.rows, 0)), [&](size_t rr) {
+    const int r = static_cast<int>(rr);
+    for (int c = 0; c < cols; ++c) refine_vertex(rr * static_cast<size_t>(cols) + c, r, c);
   });
   return out;
 }
