@@ -169,13 +169,14 @@ void init_state(State& s, const Exec& exec, const Scan& scan, const Mesh& mesh,
   s.reach.resize(s.n);
   s.tri_dist.resize(2 * s.n);
   s.tri_parent.resize(2 * s.n);
-  // Scratch every stage returns to its rest state (all 0 or empty, role_cache kNoCachedRole) before it
+  // Scratch every stage returns to its rest state (all 0 or empty, role_cache and region_cache 0xFF) before it
   // returns: filled only when the size changes or the last segmentation did not finish.
   if (!s.scratch_at_rest || s.cut_mask.size() != s.n) {
     s.cut_mask.assign(s.n, 0);
     s.he_seen.assign(s.n, 0);
     s.flow.assign(6 * s.n, 0);
     s.role_cache.assign(s.n, State::kNoCachedRole);
+    s.region_cache.assign(s.n, State::kNoCachedRegion);
     s.in_g.reset(s.n);
   }
   s.interior.resize(s.n);  // set by expand_again before it is read

@@ -149,10 +149,14 @@ struct State {
   /// (bit 2), filled for the vertices in cut_touched and reset to kNoCachedRole after the cut.
   std::vector<uint8_t> role_cache;
   std::vector<int32_t> cut_touched;  ///< cut_component: G_i and its neighbours
-  /// True when cut_mask, he_seen, flow, role_cache and in_g are known to be at rest (a segmentation
+  /// True when cut_mask, he_seen, flow, role_cache, region_cache and in_g are known to be at rest (a segmentation
   /// with this State finished): init_state then skips refilling them.
   bool scratch_at_rest = false;
   static constexpr uint8_t kNoCachedRole = 0xFF;
+  /// cut_component: per vertex in cut_touched, bit k = wedge k is a triangle of the region H
+  /// around G_i; kNoCachedRegion otherwise (at rest).
+  std::vector<uint8_t> region_cache;
+  static constexpr uint8_t kNoCachedRegion = 0xFF;
 
   Eigen::Vector3d point(int v) const {
     return {xyz[3 * v], xyz[3 * v + 1], xyz[3 * v + 2]};

@@ -53,7 +53,25 @@ struct Cut : CutRoles {
     }
     return has_gi;
   }
-  bool region_wedge(int v, int k) const { return in_region(wedge(v, k)); }
+  bool region_wedge_computed(int v, int k) const { return in_region(wedge(v, k)); }
+  /// Whether wedge k (mod 6) of v is a triangle of H: from s.region_cache where cut_component
+  /// filled it for v (the same value, one load), else computed.
+  bool region_wedge(int v, int k) const {
+    k = ((k % 6) + 6) % 6;
+    const uint8_t m = s.region_cache[v];
+    return m != State::kNoCachedRegion ? (m >> k & 1) != 0 : region_wedge_computed(v, k);
+  }
+  /// Fills s.region_cache for `vertices` (needs their roles cached: in_region reads them).
+  void cache_regions(const std::vector<int32_t>& vertices) const {
+    for (int32_t v : vertices) {
+      uint8_t m = 0;
+      for (int k = 0; k < 6; ++k) m |= static_cast<uint8_t>(region_wedge_computed(v, k) << k);
+      s.region_cache[v] = m;
+    }
+  }
+  void uncache_regions(const std::vector<int32_t>& vertices) const {
+    for (int32_t v : vertices) s.region_cache[v] = State::kNoCachedRegion;
+  }
   /// Edges of triangle t with the triangle across each (-1 outside the grid).
   void edges(int t, int a[3], int b[3], int across[3]) const {
     const int cell = t >> 1, r = cell / s.cols, c = cell % s.cols, C = s.cols;
@@ -142,10 +160,16 @@ CutKind cut_component(State& s, int32_t f, int32_t fp, int32_t ci, const std::ve
   // Roles and sides of G_i and its neighbours, read many times below, looked up once each
   // (s.seg, s.in_g and s.comp stay fixed until the vertices are moved at the end).
   cut.cache(touched);
+  // Likewise which of their six wedges are triangles of H (the boundary trace and the growth
+  // below test each several times; every vertex they test is in `touched`).
+  cut.cache_regions(touched);
   struct Uncache {
     const Cut& cut;
     const std::vector<int32_t>& v;
-    ~Uncache() { cut.uncache(v); }
+    ~Uncache() {
+      cut.uncache(v);
+      cut.uncache_regions(v);
+    }
   } uncache{cut, touched};
   auto edge_class = [&](int v, int k) {  // 0 open, 1 F-F, 2 F''-F''
     const CutRole a = cut.role(v), b = cut.role(v + s.delta[k]);
@@ -339,6 +363,7 @@ CutKind cut_component(State& s, int32_t f, int32_t fp, int32_t ci, const std::ve
   }
   // Alg. 2 line 20: these leave F' for F; the rest of G_i stays in F'.
   cut.uncache(touched);
+  cut.uncache_regions(touched);
   for (int32_t v : q) s.seg[v] = f;
   moved.insert(moved.end(), q.begin(), q.end());
   return kind;
