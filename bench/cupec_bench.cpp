@@ -2,6 +2,8 @@
 // office scan and on PCL's 480 x 640 table_scene_mug frame, with points/s per stage as counters.
 #include <benchmark/benchmark.h>
 
+#include "bench/pipeline_allocator.hpp"
+
 #include <time.h>
 
 #include <chrono>
@@ -210,4 +212,4 @@ BENCHMARK(BM_CupecTableSceneMug)
 }  // namespace
 }  // namespace dualmap
 
-BENCHMARK_MAIN();
+DUALMAP_PIPELINE_BENCHMARK_MAIN()

@@ -4,6 +4,8 @@
 // Run: build/bench/bench_przybylski --benchmark_repetitions=5 --benchmark_report_aggregates_only
 #include <benchmark/benchmark.h>
 
+#include "bench/pipeline_allocator.hpp"
+
 #include <chrono>
 #include <map>
 #include <memory>
@@ -137,4 +139,4 @@ BENCHMARK(BM_Stage)->DenseRange(0, 5)->Unit(benchmark::kMillisecond);
 }  // namespace
 }  // namespace dualmap
 
-BENCHMARK_MAIN();
+DUALMAP_PIPELINE_BENCHMARK_MAIN()
