@@ -40,12 +40,36 @@ double process_cpu_s() {
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
+/// Wall seconds of segment_cupec's host stages (its stage_ms), summed over the iterations.
+struct StageSeconds {
+  double noise = 0, setup = 0, grow = 0, expand = 0, fit = 0;
+  void add(const Segmentation& seg) {
+    for (const auto& [name, ms] : seg.stage_ms) {
+      double* to = name.find("noise") != std::string::npos    ? &noise
+                   : name.find("setup") != std::string::npos  ? &setup
+                   : name.find("grow") != std::string::npos   ? &grow
+                   : name.find("expand") != std::string::npos ? &expand
+                                                              : &fit;
+      *to += ms / 1e3;
+    }
+  }
+  /// Counters noise_ms .. fit_ms: wall milliseconds per scan.
+  void report(benchmark::State& state) const {
+    const double it = static_cast<double>(state.iterations());
+    state.counters["noise_ms"] = 1e3 * noise / it;
+    state.counters["setup_ms"] = 1e3 * setup / it;
+    state.counters["grow_ms"] = 1e3 * grow / it;
+    state.counters["expand_ms"] = 1e3 * expand / it;
+    state.counters["fit_ms"] = 1e3 * fit / it;
+  }
+};
+
 void run_end_to_end(benchmark::State& state, const Scan& scan, Backend backend,
                     const NormalParams& np = {}) {
   const Exec exec{backend, 2};
-  double mesh_s = 0, normals_s = 0, grow_s = 0, expand_s = 0, other_s = 0;
+  double mesh_s = 0, normals_s = 0;
   double mesh_cpu = 0, normals_cpu = 0, segment_cpu = 0;
-  double noise_s = 0, setup_s = 0, fit_s = 0;
+  StageSeconds stages;
   int segments = 0;
   {  // check the result before timing
     const Mesh m = build_mesh(exec, scan);
@@ -70,23 +94,16 @@ void run_end_to_end(benchmark::State& state, const Scan& scan, Backend backend,
     segment_cpu += c3 - c2;
     mesh_s += std::chrono::duration<double>(t1 - t0).count();
     normals_s += std::chrono::duration<double>(t2 - t1).count();
-    for (const auto& [name, ms] : seg.stage_ms) {
-      if (name.find("grow") != std::string::npos) grow_s += ms / 1e3;
-      else if (name.find("expand") != std::string::npos) expand_s += ms / 1e3;
-      else other_s += ms / 1e3;
-      if (name.find("noise") != std::string::npos) noise_s += ms / 1e3;
-      if (name.find("setup") != std::string::npos) setup_s += ms / 1e3;
-      if (name.find("fit") != std::string::npos) fit_s += ms / 1e3;
-    }
+    stages.add(seg);
     segments = seg.segment_count();
   }
   const double n = static_cast<double>(scan.size()) * static_cast<double>(state.iterations());
   state.counters["segments"] = segments;
   state.counters["mesh_pts/s"] = n / mesh_s;
   state.counters["normals_pts/s"] = n / normals_s;
-  state.counters["grow_pts/s"] = n / grow_s;
-  state.counters["expand_pts/s"] = n / expand_s;
-  state.counters["setup+fit_pts/s"] = n / other_s;
+  state.counters["grow_pts/s"] = n / stages.grow;
+  state.counters["expand_pts/s"] = n / stages.expand;
+  state.counters["setup+fit_pts/s"] = n / (stages.noise + stages.setup + stages.fit);
   state.counters["pts/s"] = benchmark::Counter(n, benchmark::Counter::kIsRate);
   // Work per scan in CPU milliseconds of all threads (stage by stage): on a quiet 2-core
   // machine the wall time of a parallel stage is about half of it.
@@ -94,12 +111,7 @@ void run_end_to_end(benchmark::State& state, const Scan& scan, Backend backend,
   state.counters["mesh_cpu_ms"] = 1e3 * mesh_cpu / it;
   state.counters["normals_cpu_ms"] = 1e3 * normals_cpu / it;
   state.counters["cupec_cpu_ms"] = 1e3 * segment_cpu / it;
-  // Wall milliseconds per scan of the host stages (segment_cupec's stage_ms).
-  state.counters["noise_ms"] = 1e3 * noise_s / it;
-  state.counters["setup_ms"] = 1e3 * setup_s / it;
-  state.counters["grow_ms"] = 1e3 * grow_s / it;
-  state.counters["expand_ms"] = 1e3 * expand_s / it;
-  state.counters["fit_ms"] = 1e3 * fit_s / it;
+  stages.report(state);  // wall milliseconds per scan of the host stages
 }
 
 void BM_CupecOffice181x361(benchmark::State& state) {
@@ -122,25 +134,13 @@ void BM_CupecHostOffice181x361(benchmark::State& state) {
   const Exec exec{static_cast<Backend>(state.range(0)), 2};
   static const Mesh mesh = build_mesh(exec, scan);
   static const Normals normals = estimate_normals(exec, scan, mesh);
-  double noise_s = 0, setup_s = 0, grow_s = 0, expand_s = 0, fit_s = 0;
+  StageSeconds stages;
   for (auto _ : state) {
     const Segmentation seg = segment_cupec(exec, scan, mesh, normals);
     benchmark::DoNotOptimize(seg.label.data());
-    for (const auto& [name, ms] : seg.stage_ms) {
-      double* to = name.find("noise") != std::string::npos    ? &noise_s
-                   : name.find("setup") != std::string::npos  ? &setup_s
-                   : name.find("grow") != std::string::npos   ? &grow_s
-                   : name.find("expand") != std::string::npos ? &expand_s
-                                                              : &fit_s;
-      *to += ms / 1e3;
-    }
+    stages.add(seg);
   }
-  const double it = static_cast<double>(state.iterations());
-  state.counters["noise_ms"] = 1e3 * noise_s / it;
-  state.counters["setup_ms"] = 1e3 * setup_s / it;
-  state.counters["grow_ms"] = 1e3 * grow_s / it;
-  state.counters["expand_ms"] = 1e3 * expand_s / it;
-  state.counters["fit_ms"] = 1e3 * fit_s / it;
+  stages.report(state);
 }
 BENCHMARK(BM_CupecHostOffice181x361)
     ->Arg(static_cast<int>(Backend::Serial))
