@@ -3,25 +3,8 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
-#include <map>
-#include <memory>
-#include <mutex>
 
 namespace dualmap::detail {
-namespace {
-
-/// One TBB arena per thread count, created on first use and kept (creating an arena per call
-/// costs more than a small kernel).
-tbb::task_arena& arena_for(int threads) {
-  static std::mutex mutex;
-  static std::map<int, std::unique_ptr<tbb::task_arena>> arenas;
-  std::lock_guard<std::mutex> lock(mutex);
-  std::unique_ptr<tbb::task_arena>& a = arenas[threads];
-  if (!a) a = std::make_unique<tbb::task_arena>(threads);
-  return *a;
-}
-
-}  // namespace
 
 int rows_per_block(const Exec& exec, int rows, int cols) {
   const int threads = thread_count(exec);
@@ -48,7 +31,7 @@ void run_blocks(const Exec& exec, int blocks, void (*body)(void*, int), void* ct
 #pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
     for (int b = 0; b < blocks; ++b) body(ctx, b);
   } else {
-    arena_for(threads).execute([&] {
+    tbb_arena(threads).execute([&] {  // kernels/backend.hpp: kept per calling thread
       tbb::parallel_for(tbb::blocked_range<int>(0, blocks, 1),
                         [&](const tbb::blocked_range<int>& r) {
                           for (int b = r.begin(); b < r.end(); ++b) body(ctx, b);

@@ -12,8 +12,8 @@
 
 namespace dualmap::detail {
 
-/// Runs body(ctx, block) for block in [0, blocks) on exec's CPU back-end (TBB in a cached
-/// arena of thread_count(exec) threads, OpenMP static schedule, or serially).
+/// Runs body(ctx, block) for block in [0, blocks) on exec's CPU back-end (TBB in the calling
+/// thread's cached arena of thread_count(exec) threads, detail::tbb_arena; OpenMP; or serially).
 void run_blocks(const Exec& exec, int blocks, void (*body)(void*, int), void* ctx);
 
 /// Rows per block for a grid of `rows` rows of `cols` points on exec: one block serially,
