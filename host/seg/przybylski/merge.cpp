@@ -69,21 +69,23 @@ std::vector<std::vector<int>> segment_adjacency(const Exec& exec, const Mesh& me
   // Blocks of 16 rows, one task each (parallel_for_chunks would make all 181 rows of a scan
   // one chunk).
   constexpr size_t kRowsPerTask = 16;
-  const size_t row_count = static_cast<size_t>(std::max(mesh.rows, 0));
+  const size_t row_count = mesh.cols > 0 ? static_cast<size_t>(std::max(mesh.rows, 0)) : 0;
   parallel_for_tasks(exec, (row_count + kRowsPerTask - 1) / kRowsPerTask, [&](size_t block) {
     const size_t r0 = block * kRowsPerTask, r1 = std::min(row_count, r0 + kRowsPerTask);
     std::vector<uint64_t> local;
-    for (int r = static_cast<int>(r0); r < static_cast<int>(r1); ++r)
-      for (int c = 0; c < mesh.cols; ++c) {
-        const size_t i = static_cast<size_t>(r) * static_cast<size_t>(cols) + static_cast<size_t>(c);
-        const int a = label[i];
-        if (a <= 0 || a > count) continue;
-        for (unsigned bits = mesh.nbr[i] & 0x7u; bits != 0; bits &= bits - 1) {
-          const int k = __builtin_ctz(bits);
-          const int rr = r + kNeighbourOffsets[k][0], cc = c + kNeighbourOffsets[k][1];
-          if (rr >= mesh.rows || cc >= mesh.cols) continue;  // forward offsets are >= 0
-          const int b = label[static_cast<size_t>(rr) * static_cast<size_t>(cols) + cc];
-          if (b <= 0 || b > count || b == a) continue;
+    const uint32_t segments = static_cast<uint32_t>(std::max(count, 0));
+    for (size_t r = r0; r < r1; ++r)
+      for (int k = 0; k < 3; ++k) {  // one straight loop per forward direction
+        if (k >= 1 && r + 1 >= row_count) continue;
+        const size_t step = static_cast<size_t>(kNeighbourOffsets[k][0] * cols + kNeighbourOffsets[k][1]);
+        const size_t begin = r * static_cast<size_t>(cols);
+        const size_t end = begin + static_cast<size_t>(k == 2 ? cols : cols - 1);
+        for (size_t i = begin; i < end; ++i) {
+          const int32_t a = label[i], b = label[i + step];
+          if (a == b || !((mesh.nbr[i] >> k) & 1u)) continue;  // most edges: inside a segment
+          // l - 1 < count as unsigned: 1 <= l <= count in one test.
+          if (static_cast<uint32_t>(a) - 1u >= segments || static_cast<uint32_t>(b) - 1u >= segments)
+            continue;
           const uint64_t key = a < b ? (static_cast<uint64_t>(a) << 32) | static_cast<uint32_t>(b)
                                      : (static_cast<uint64_t>(b) << 32) | static_cast<uint32_t>(a);
           // Most boundary vertices repeat the last pair: skip it before the sort.
@@ -191,11 +193,12 @@ void merge_segments(const Exec& exec, const Scan& scan, const Mesh& mesh,
         // Pairs whose smaller mean exceeds merge_max_distance stay apart. A mean is only
         // summed until it exceeds that cap: a mean past the cap is greater than any mean
         // within it, which is all the comparisons below need to know.
-        CrossSum& st = cross_sum(s, t);
+        // Each mean is summed only as far as the decision needs (the sums are prefixes of
+        // one sequential sum per list, and a partial mean never exceeds the full one).
         CrossSum& ts = cross_sum(t, s);
-        const bool st_over = extend_past(scan, points[s], planes[t - 1], st, cap);
+        CrossSum& st = cross_sum(s, t);
         const bool ts_over = extend_past(scan, points[t], planes[s - 1], ts, cap);
-        if (st_over && ts_over) continue;
+        if (ts_over && extend_past(scan, points[s], planes[t - 1], st, cap)) continue;
         // Beyond §3: a merge whose union would fit its least-squares plane with an RMS above
         // sigma_p (grow_distance, the secondary growth's distance bound) is not made, so every
         // segment keeps RMS <= sigma_p. The cross test alone allows mean distances up to
@@ -204,9 +207,14 @@ void merge_segments(const Exec& exec, const Scan& scan, const Mesh& mesh,
         PlaneMoments both = moments[s];
         both.merge(moments[t]);
         if (const PlaneFit f = fit_plane(both); f.ok && f.rms > params.grow_distance) continue;
-        // Otherwise the one not over the cap is complete, and so are both when neither is.
-        const bool s_farther = st_over || (!ts_over && mean_so_far(st, points[s].size()) >
-                                                           mean_so_far(ts, points[t].size()));
+        // s is the farther one when its mean is past the cap or, neither being past it, above
+        // t's. With t's past the cap, s's is not (else the pair was skipped above). With t's
+        // complete and within the cap, a mean of s past the cap is above it too, so both cases
+        // are "s's mean above t's": s's sum is extended only until its partial mean passes t's
+        // mean (then the full one does as well) or it is complete.
+        const bool s_farther =
+            !ts_over && extend_past(scan, points[s], planes[t - 1], st,
+                                    mean_so_far(ts, points[t].size()));
         if (s_farther) {
           absorb(t, s);
         } else {
@@ -217,11 +225,24 @@ void merge_segments(const Exec& exec, const Scan& scan, const Mesh& mesh,
       }
     }
   }
-  for (auto& l : label) {
-    if (l <= 0 || l > count) continue;
-    while (into[l] != l) l = into[l];
+  // The final labels in one pass: each old id goes to the segment that absorbed it (the end of
+  // its chain in `into`), and the segments left are numbered densely in ascending id, as
+  // compact_labels() would number them (every one holds points: each old id with points
+  // passes them on).
+  std::vector<int32_t> final_id(count + 1, 0);
+  std::vector<Plane> kept;
+  for (int k = 1; k <= count; ++k)
+    if (into[k] == k && !points[k].empty()) {
+      kept.push_back(planes[k - 1]);
+      final_id[k] = static_cast<int32_t>(kept.size());
+    }
+  for (int k = 1; k <= count; ++k) {
+    int r = k;
+    while (into[r] != r) r = into[r];
+    final_id[k] = final_id[r];
   }
-  compact_labels(label, planes);
+  for (auto& l : label) l = (l > 0 && l <= count) ? final_id[l] : 0;
+  planes = std::move(kept);
 }
 
 }  // namespace dualmap::przybylski
