@@ -150,7 +150,7 @@ inline PcaEigenLanes<V> pca_eigen_lanes(typename V::F sx, typename V::F sy, type
 /// normal_pca for every vertex of one row, kLanes consecutive columns at a time: the window
 /// sums of each lane over its reached cells in row-major order (an unreached cell adds +0,
 /// bit-identical to skipping it: the sums start at +0 and never become -0), then pca_eigen in
-/// lanes and pca_finish per lane.
+/// lanes and pca_finish in lanes.
 template <class V>
 inline void pca_lane_row(const PcaLaneRow& a) {
   using F = typename V::F;
@@ -158,17 +158,25 @@ inline void pca_lane_row(const PcaLaneRow& a) {
   constexpr int L = V::kLanes;
   const int w = a.window, half = a.half;
   const size_t rs = a.rstride;
+  const uint32_t full = (1u << w) - 1u;
+  const F zero = lanes_splat<F>(0.0f);
+  const F ox = lanes_splat<F>(a.prm.origin_x), oy = lanes_splat<F>(a.prm.origin_y),
+          oz = lanes_splat<F>(a.prm.origin_z);
+  const I min_points = I{} + static_cast<int32_t>(a.prm.min_points < 0x7fffffffu
+                                                      ? a.prm.min_points : 0x7fffffffu);
   for (int c = 0; c < a.cols; c += L) {
-    bool all_full = true;
+    // Lane k's window: fully connected (fast bit: all w x w cells), or its reach words.
+    const int pos = 64 + c, wi = pos >> 6, off = pos & 63;
+    uint64_t fast_bits = a.fast[wi] >> off;
+    if (off != 0) fast_bits |= a.fast[wi + 1] << (64 - off);
+    const bool all_full = (fast_bits & ((uint64_t(1) << L) - 1u)) == (uint64_t(1) << L) - 1u;
     I count_i;
-    for (int k = 0; k < L; ++k) {
-      count_i[k] = static_cast<int32_t>(a.reach[(c + k) * rs + rs - 1]);
-      all_full = all_full && count_i[k] == w * w;
-    }
+    for (int k = 0; k < L; ++k)
+      count_i[k] = fast_bits >> k & 1u ? w * w
+                                       : static_cast<int32_t>(a.reach[(c + k) * rs + rs - 1]);
     const size_t o0 = static_cast<size_t>(a.lrow) * a.stride + a.pad + c;
     const F px = lanes_load<F>(a.x + o0), py = lanes_load<F>(a.y + o0),
             pz = lanes_load<F>(a.z + o0);
-    const F zero = lanes_splat<F>(0.0f);
     F sx = zero, sy = zero, sz = zero;
     F m00 = zero, m01 = zero, m02 = zero, m11 = zero, m12 = zero, m22 = zero;
     // One window point's offsets into the sums and second moments (normal_pca's order).
@@ -195,7 +203,8 @@ inline void pca_lane_row(const PcaLaneRow& a) {
         I words_lr;
         int32_t any = 0;
         for (int k = 0; k < L; ++k) {
-          words_lr[k] = static_cast<int32_t>(a.reach[(c + k) * rs + lr]);
+          words_lr[k] =
+              static_cast<int32_t>(fast_bits >> k & 1u ? full : a.reach[(c + k) * rs + lr]);
           any |= words_lr[k];
         }
         if (any == 0) continue;
@@ -212,16 +221,21 @@ inline void pca_lane_row(const PcaLaneRow& a) {
     F count_f;
     for (int k = 0; k < L; ++k) count_f[k] = static_cast<float>(count_i[k]);
     const PcaEigenLanes<V> e = pca_eigen_lanes<V>(sx, sy, sz, m00, m01, m02, m11, m12, m22, count_f);
+    // pca_finish in lanes: orient_toward (dot(n, origin - p) < 0 flips n), planarity
+    // l0 / (l0 + l1 + l2) with l0 = max_of(e0, 0); NaN where normal_at gives NaN (invalid
+    // centre: count 0; fewer than min_points cells; pca_eigen false).
+    const F toward = (e.nx * (ox - px) + e.ny * (oy - py)) + e.nz * (oz - pz);
+    const I flip = toward < zero;
+    const F l0 = lanes_max(e.e0, zero);
+    const F pl = l0 / (l0 + e.e1 + e.e2);
+    const I good = (count_i >= min_points) & (count_i > 0) & e.ok;
+    const F nan = lanes_splat<F>(gpu::nan_value());
+    const F nx = good ? (flip ? -e.nx : e.nx) : nan, ny = good ? (flip ? -e.ny : e.ny) : nan,
+            nz = good ? (flip ? -e.nz : e.nz) : nan, plo = good ? pl : nan;
     for (int k = 0; k < L && c + k < a.cols; ++k) {
       const size_t i = a.row_i + c + k;
-      gpu::vec3 n = {gpu::nan_value(), gpu::nan_value(), gpu::nan_value()};
-      float pl = gpu::nan_value();
-      // Invalid centre: count 0, NaN as normal_at; too few points: NaN as normal_pca.
-      if (static_cast<gpu::uint>(count_i[k]) >= a.prm.min_points && count_i[k] > 0 && e.ok[k])
-        gpu::pca_finish(gpu::vec3{e.nx[k], e.ny[k], e.nz[k]}, gpu::vec3{e.e0[k], e.e1[k], e.e2[k]},
-                        gpu::vec3{px[k], py[k], pz[k]}, a.prm, n, pl);
-      a.planarity[i] = pl;
-      gpu::store_point(a.normal, static_cast<gpu::uint>(i), n);
+      a.planarity[i] = plo[k];
+      gpu::store_point(a.normal, static_cast<gpu::uint>(i), gpu::vec3{nx[k], ny[k], nz[k]});
     }
   }
 }

@@ -166,32 +166,38 @@ void run_pca_row_block(const PcaRowArgs& a, int r0, int r1) {
       }
       fast_words[i] = acc;
     }
-    for (int c = 0; c < cols; ++c) {
-      uint32_t* rc = reach + c * rstride;
-      if (fast_words[(64 + c) >> 6] >> ((64 + c) & 63) & 1u) {
-        for (int lr = 0; lr < w; ++lr) rc[lr] = full;
-        rc[rstride - 1] = static_cast<uint32_t>(w * w);
-        continue;
+    fast_words[0] = 0;
+    fast_words[words - 1] = 0;
+    // The other columns, found by their clear fast bits (a fully connected column needs no
+    // reach words: the lane loop reads its fast bit).
+    for (int i = 1; i + 1 < words; ++i) {
+      const int c0 = 64 * (i - 1);
+      uint64_t other = ~fast_words[i];
+      if (cols - c0 < 64) other &= (uint64_t(1) << (cols - c0)) - 1u;
+      for (; other != 0; other &= other - 1) {
+        const int c = c0 + __builtin_ctzll(other);
+        uint32_t* rc = reach + c * rstride;
+        const vec3 p{X[lrow * stride + kPad + c], Y[lrow * stride + kPad + c],
+                     Z[lrow * stride + kPad + c]};
+        if (!gpu::all_finite(p)) {  // an invalid centre reaches nothing
+          for (int lr = 0; lr < w; ++lr) rc[lr] = 0u;
+          rc[rstride - 1] = 0u;
+          continue;
+        }
+        uint e[6][DUALMAP_PCA_MAX_WINDOW];
+        for (int lr = 0; lr < w; ++lr) {
+          const uint64_t* b = sc.bits.data() + static_cast<size_t>(lrow + lr - half) * row_bits;
+          for (int k = 0; k < 6; ++k) e[k][lr] = bits_at(b + (2 + k) * words, 64 + c - half, full);
+        }
+        uint rw[DUALMAP_PCA_MAX_WINDOW];
+        gpu::pca_reach_from_edges(e, w, rw);
+        uint32_t count = 0;
+        for (int lr = 0; lr < w; ++lr) {
+          rc[lr] = rw[lr];
+          count += static_cast<uint32_t>(gpu::bit_count(rw[lr]));
+        }
+        rc[rstride - 1] = count;
       }
-      const vec3 p{X[lrow * stride + kPad + c], Y[lrow * stride + kPad + c], Z[lrow * stride + kPad + c]};
-      if (!gpu::all_finite(p)) {  // an invalid centre reaches nothing
-        for (int lr = 0; lr < w; ++lr) rc[lr] = 0u;
-        rc[rstride - 1] = 0u;
-        continue;
-      }
-      uint e[6][DUALMAP_PCA_MAX_WINDOW];
-      for (int lr = 0; lr < w; ++lr) {
-        const uint64_t* b = sc.bits.data() + static_cast<size_t>(lrow + lr - half) * row_bits;
-        for (int k = 0; k < 6; ++k) e[k][lr] = bits_at(b + (2 + k) * words, 64 + c - half, full);
-      }
-      uint rw[DUALMAP_PCA_MAX_WINDOW];
-      gpu::pca_reach_from_edges(e, w, rw);
-      uint32_t count = 0;
-      for (int lr = 0; lr < w; ++lr) {
-        rc[lr] = rw[lr];
-        count += static_cast<uint32_t>(gpu::bit_count(rw[lr]));
-      }
-      rc[rstride - 1] = count;
     }
     PcaLaneRow row;
     row.x = X;
@@ -204,6 +210,7 @@ void run_pca_row_block(const PcaRowArgs& a, int r0, int r1) {
     row.window = w;
     row.cols = cols;
     row.reach = reach;
+    row.fast = fast_words;
     row.rstride = rstride;
     row.row_i = static_cast<size_t>(r) * cols;
     row.prm = prm;

@@ -10,7 +10,8 @@
 //  - the window moments of consecutive columns in lanes (kernels/normals_pca_lanes.hpp: 16 lanes
 //    on CPUs with AVX-512F, kernels/normals_pca_rows_avx512.cpp, else 4), each lane over its
 //    reached cells with the same IEEE operations in the same row-major order as normal_pca,
-//    then pca_eigen in lanes and pca_finish per lane.
+//    then pca_eigen and pca_finish in lanes. Fully connected columns are read from their fast
+//    bit; only the other columns get reach words.
 #include <cstddef>
 #include <cstdint>
 
@@ -45,8 +46,10 @@ struct PcaLaneRow {
   int half = 0;    ///< window / 2
   int window = 0;
   int cols = 0;
-  const uint32_t* reach = nullptr;  ///< per column: window reach words, then the count; the
-  size_t rstride = 0;               ///< kPcaMaxLanes columns past cols reach nothing (count 0)
+  const uint64_t* fast = nullptr;   ///< bit 64 + c: column c's window is fully connected (all
+                                    ///< window x window cells, no reach words); 0 past cols
+  const uint32_t* reach = nullptr;  ///< per other column: window reach words, then the count;
+  size_t rstride = 0;               ///< the kPcaMaxLanes columns past cols reach nothing
   size_t row_i = 0;                 ///< grid index of column 0 of the row
   gpu::NormalParamsGpu prm{};
   float* normal = nullptr;
