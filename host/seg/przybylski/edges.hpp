@@ -34,14 +34,14 @@ struct NeighbourSteps {
 };
 
 /// Calls f(j) for every neighbour j of vertex i whose bit is set in `bits` (a mask of i).
+/// Bits in ascending k, as kNeighbourOffsets: six tests unrolled (most vertices have all six
+/// bits set, so each test is predictable, where a loop over the set bits ends after a different
+/// count at almost every vertex).
 template <class F>
 inline void for_each_masked(const NeighbourSteps& steps, size_t i, uint8_t bits, F&& f) {
-  unsigned b = bits & 0x3fu;
-  while (b != 0) {  // set bits in ascending k, as kNeighbourOffsets
-    const int k = __builtin_ctz(b);
-    b &= b - 1;
-    f(static_cast<size_t>(static_cast<long>(i) + steps.step[k]));
-  }
+#pragma GCC unroll 6
+  for (int k = 0; k < 6; ++k)
+    if (bits & (1u << k)) f(static_cast<size_t>(static_cast<long>(i) + steps.step[k]));
 }
 
 /// The same, the steps taken from `mesh`.

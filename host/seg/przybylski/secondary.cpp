@@ -192,7 +192,9 @@ void secondary_segmentation(const Exec& exec, const Scan& scan, const Mesh& mesh
       for (size_t head = first; head < tail; ++head) {
         const size_t cur = q[head];
         for_each_masked(steps, cur, near[cur], [&](size_t nb) {
-          if (owner[nb] != parent || left[nb] == 0) return;  // left[]: own points only
+          // left[nb] is owner[nb] until a piece takes nb, then 0 (never `parent`): one test
+          // for "nb is parent's and in no piece yet".
+          if (left[nb] != parent) return;
           left[nb] = 0;
           q[tail++] = static_cast<uint32_t>(nb);
         });
