@@ -4,6 +4,7 @@
 // segment's plane normal.
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -54,10 +55,18 @@ class MeshBuilder {
   /// segment of plane normal n: kKept when it is not degenerate, kFlipped when b and c swap.
   /// A plain function of the positions, so it can be decided ahead, on any thread.
   static constexpr uint8_t kKept = 1, kFlipped = 2;
+  /// The longest of the triangle's three edge lengths, metres: the square root of the largest
+  /// squared length, the same value as the largest of the three norms (sqrt is monotone and
+  /// correctly rounded, and std::max picks the same element), with one square root for three.
+  static double longest_edge(const Eigen::Vector3d& pa, const Eigen::Vector3d& pb,
+                             const Eigen::Vector3d& pc) {
+    return std::sqrt(
+        std::max({(pb - pa).squaredNorm(), (pc - pa).squaredNorm(), (pc - pb).squaredNorm()}));
+  }
   static uint8_t triangle_fate(const Eigen::Vector3d& pa, const Eigen::Vector3d& pb,
                                const Eigen::Vector3d& pc, const Eigen::Vector3d& n) {
     const Eigen::Vector3d nrm = (pb - pa).cross(pc - pa);
-    const double longest = std::max({(pb - pa).norm(), (pc - pa).norm(), (pc - pb).norm()});
+    const double longest = longest_edge(pa, pb, pc);
     if (!(longest > 0) || !(nrm.norm() / longest >= kMinHeight)) return 0;
     return nrm.dot(n) < 0 ? kKept | kFlipped : kKept;
   }

@@ -77,7 +77,7 @@ std::vector<size_t> seam_triangles(const Mesh& mesh, const Segmentation& seg,
         if (la <= 0 || lb <= 0 || ld <= 0 || (la == lb && lb == ld)) continue;
         const Eigen::Vector3d pa = at(a), pb = at(b), pd = at(d);
         const double area2 = (pb - pa).cross(pd - pa).norm();
-        const double longest = std::max({(pb - pa).norm(), (pd - pa).norm(), (pd - pb).norm()});
+        const double longest = MeshBuilder::longest_edge(pa, pb, pd);
         if (!(longest > 0) || !(area2 / longest >= params.seam_min_height)) continue;
         by_row[r].insert(by_row[r].end(), {a, b, d});
       }

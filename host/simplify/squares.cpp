@@ -62,18 +62,20 @@ PlanarMesh squares(const Mesh& mesh, const Segmentation& seg, const std::vector<
   std::vector<uint32_t> row_triangles(static_cast<size_t>(crows), 0);
   przybylski::parallel_for_tasks(exec, static_cast<size_t>(crows), [&](size_t rr) {
     const int r = static_cast<int>(rr);
+    uint32_t in_row = 0;  // counted here: neighbouring rows' counts share a cache line
     for (int c = 0; c < ccols; ++c) {
       const size_t a = vid(r, c);
       const int32_t k = seg.label[a];
       const bool upper = triangle_in_segment(mesh, seg.label, a, kTriUpper, k);
       const bool lower = triangle_in_segment(mesh, seg.label, a, kTriLower, k);
-      row_triangles[rr] += upper + lower;
+      in_row += upper + lower;
       const size_t ci = cid(r, c);
       cell_seg[ci] = upper && lower ? k : 0;
       cell_tri[ci] = static_cast<uint8_t>(upper * kUpperIn + lower * kLowerIn);
       taken[ci] = 0;
       in_fan[ci] = 0;
     }
+    row_triangles[rr] = in_row;
   });
   size_t grid_triangles = 0;
   for (uint32_t t : row_triangles) grid_triangles += t;

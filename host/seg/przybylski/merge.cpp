@@ -1,9 +1,11 @@
 // Stage 5 of Przybylski & Putz §3: merging of similar neighbouring segments.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <mutex>
 #include <unordered_map>
 
+#include "host/seg/przybylski/cross_bounds.hpp"
 #include "host/seg/przybylski/neighbours.hpp"
 #include "host/seg/przybylski/segment_points.hpp"
 #include "host/seg/przybylski/stages.hpp"
@@ -77,14 +79,16 @@ std::vector<std::vector<int>> segment_adjacency(const Exec& exec, const Mesh& me
     for (size_t r = r0; r < r1; ++r)
       for (int k = 0; k < 3; ++k) {  // one straight loop per forward direction
         if (k >= 1 && r + 1 >= row_count) continue;
-        const size_t step = static_cast<size_t>(kNeighbourOffsets[k][0] * cols + kNeighbourOffsets[k][1]);
+        const size_t step =
+            static_cast<size_t>(kNeighbourOffsets[k][0] * cols + kNeighbourOffsets[k][1]);
         const size_t begin = r * static_cast<size_t>(cols);
         const size_t end = begin + static_cast<size_t>(k == 2 ? cols : cols - 1);
         for (size_t i = begin; i < end; ++i) {
           const int32_t a = label[i], b = label[i + step];
           if (a == b || !((mesh.nbr[i] >> k) & 1u)) continue;  // most edges: inside a segment
           // l - 1 < count as unsigned: 1 <= l <= count in one test.
-          if (static_cast<uint32_t>(a) - 1u >= segments || static_cast<uint32_t>(b) - 1u >= segments)
+          if (static_cast<uint32_t>(a) - 1u >= segments ||
+              static_cast<uint32_t>(b) - 1u >= segments)
             continue;
           const uint64_t key = a < b ? (static_cast<uint64_t>(a) << 32) | static_cast<uint32_t>(b)
                                      : (static_cast<uint64_t>(b) << 32) | static_cast<uint32_t>(a);
@@ -127,13 +131,20 @@ void merge_segments(const Exec& exec, const Scan& scan, const Mesh& mesh,
   group_by_label(exec, label.data(), label.size(), count, members);
   std::vector<std::vector<uint32_t>> points(count + 1);
   std::vector<PlaneMoments> moments(count + 1);
+  std::vector<double> extent(count + 1, 0.0);  // largest |coordinate| of each list, metres
   parallel_for_tasks(exec, static_cast<size_t>(count), [&](size_t t) {
     const int k = static_cast<int>(t) + 1;
     const uint32_t* first = members.index.data() + members.offset[k - 1];
     points[k].assign(first, first + members.size(k));
     PlaneMoments m;
-    for (uint32_t i : points[k]) m.add(scan.point(i).cast<double>());
+    double e = 0.0;
+    for (uint32_t i : points[k]) {
+      const Eigen::Vector3d p = scan.point(i).cast<double>();
+      m.add(p);
+      e = std::max(e, p.cwiseAbs().maxCoeff());
+    }
     moments[k] = m;
+    extent[k] = e;
   });
   // cross[{s, t}]: points of s against the plane of t.
   std::unordered_map<uint64_t, CrossSum> cross;
@@ -143,16 +154,22 @@ void merge_segments(const Exec& exec, const Scan& scan, const Mesh& mesh,
   auto cross_sum = [&](int s, int t) -> CrossSum& { return cross[cross_key(s, t)]; };
   const double cap = params.merge_max_distance;
   // On more than one thread: the sums of the pairs the loop below tests first (neighbours with
-  // similar normals, both ways), one task per pair before it starts (some are never needed: the
-  // loop would not test a pair whose segment was absorbed first, so one thread sums lazily). A sum is a prefix of one sequential sum over
-  // the segment's list, extended later where the list grew; whether it ends past the cap only
-  // depends on the full sum (the terms are >= 0, so a partial mean past the cap stays past
+  // similar normals, both ways) whose cap test the moments' bounds leave open, one task per
+  // pair before it starts (some are never needed: the loop would not test a pair whose segment
+  // was absorbed first, so one thread sums lazily). A sum is a prefix of one sequential sum
+  // over the segment's list, extended later where the list grew; whether it ends past the cap
+  // only depends on the full sum (the terms are >= 0, so a partial mean past the cap stays past
   // it), so the loop decides exactly as if it had summed from scratch.
   if (thread_count(exec) > 1) {
     std::vector<std::pair<int, int>> pairs;
     for (int s = 1; s <= count; ++s)
       for (int t : adj[s])
-        if (planes[s - 1].n.dot(planes[t - 1].n) > params.merge_normal_dot) pairs.push_back({s, t});
+        if (planes[s - 1].n.dot(planes[t - 1].n) > params.merge_normal_dot) {
+          // Only the sums the moments' bounds may leave open at the cap (the others would
+          // mostly not be needed).
+          const MeanBounds m = mean_bounds(moments[s], planes[t - 1], extent[s]);
+          if (!(m.lo > cap) && !(m.hi <= cap)) pairs.push_back({s, t});
+        }
     std::vector<CrossSum> sums(pairs.size());
     parallel_for_tasks(exec, pairs.size(), [&](size_t p) {
       const auto [s, t] = pairs[p];
@@ -170,6 +187,7 @@ void merge_segments(const Exec& exec, const Scan& scan, const Mesh& mesh,
     std::vector<uint32_t>().swap(points[absorbed]);
     moments[absorber].merge(moments[absorbed]);
     moments[absorbed] = PlaneMoments{};
+    extent[absorber] = std::max(extent[absorber], extent[absorbed]);
     for (int x : adj[absorbed]) {
       if (x == absorber) continue;
       sorted_insert(adj[absorber], x);
@@ -193,12 +211,28 @@ void merge_segments(const Exec& exec, const Scan& scan, const Mesh& mesh,
         // Pairs whose smaller mean exceeds merge_max_distance stay apart. A mean is only
         // summed until it exceeds that cap: a mean past the cap is greater than any mean
         // within it, which is all the comparisons below need to know.
-        // Each mean is summed only as far as the decision needs (the sums are prefixes of
-        // one sequential sum per list, and a partial mean never exceeds the full one).
+        // Each mean is settled from the moments where their bounds (mean_bounds) decide, else
+        // summed only as far as the decision needs (the sums are prefixes of one sequential
+        // sum per list, and a partial mean never exceeds the full one).
         CrossSum& ts = cross_sum(t, s);
         CrossSum& st = cross_sum(s, t);
-        const bool ts_over = extend_past(scan, points[t], planes[s - 1], ts, cap);
-        if (ts_over && extend_past(scan, points[s], planes[t - 1], st, cap)) continue;
+        // Bounds on the mean of a's points to b's plane: the mean itself once its sum is done.
+        auto bounds = [&](int a, int b, const CrossSum& c) -> MeanBounds {
+          if (c.done == points[a].size()) {
+            const double mean = mean_so_far(c, points[a].size());
+            return {mean, mean};
+          }
+          return mean_bounds(moments[a], planes[b - 1], extent[a]);
+        };
+        // Whether the mean of a's points to b's plane exceeds `limit`.
+        auto exceeds = [&](int a, int b, CrossSum& c, double limit) {
+          const MeanBounds m = bounds(a, b, c);
+          if (m.lo > limit) return true;
+          if (m.hi <= limit) return false;
+          return extend_past(scan, points[a], planes[b - 1], c, limit);
+        };
+        const bool ts_over = exceeds(t, s, ts, cap);
+        if (ts_over && exceeds(s, t, st, cap)) continue;
         // Beyond §3: a merge whose union would fit its least-squares plane with an RMS above
         // sigma_p (grow_distance, the secondary growth's distance bound) is not made, so every
         // segment keeps RMS <= sigma_p. The cross test alone allows mean distances up to
@@ -209,12 +243,22 @@ void merge_segments(const Exec& exec, const Scan& scan, const Mesh& mesh,
         if (const PlaneFit f = fit_plane(both); f.ok && f.rms > params.grow_distance) continue;
         // s is the farther one when its mean is past the cap or, neither being past it, above
         // t's. With t's past the cap, s's is not (else the pair was skipped above). With t's
-        // complete and within the cap, a mean of s past the cap is above it too, so both cases
-        // are "s's mean above t's": s's sum is extended only until its partial mean passes t's
-        // mean (then the full one does as well) or it is complete.
-        const bool s_farther =
-            !ts_over && extend_past(scan, points[s], planes[t - 1], st,
+        // within the cap, a mean of s past the cap is above it too, so both cases are "s's
+        // mean above t's": settled by the bounds when they do not overlap, else with t's mean
+        // complete and s's sum extended only until its partial mean passes it (then the full
+        // one does as well) or it is complete.
+        bool s_farther = false;
+        if (!ts_over) {
+          const MeanBounds m_st = bounds(s, t, st), m_ts = bounds(t, s, ts);
+          if (m_st.lo > m_ts.hi) {
+            s_farther = true;
+          } else if (!(m_st.hi <= m_ts.lo)) {
+            const double all = std::numeric_limits<double>::infinity();  // the whole sum
+            extend_past(scan, points[t], planes[s - 1], ts, all);
+            s_farther = extend_past(scan, points[s], planes[t - 1], st,
                                     mean_so_far(ts, points[t].size()));
+          }
+        }
         if (s_farther) {
           absorb(t, s);
         } else {
