@@ -117,6 +117,30 @@ TEST(CupecSim, CurvedSceneSegmentsStayWithinSigmaP) {
   EXPECT_GE(seg.segment_count(), 5);
 }
 
+// ExpandSegment's bounded G (CupecParams::expand_depth, expand_segment.cpp) against the
+// report's unbounded G (expand_depth = 0): on the simulator's scenes the bound leaves every
+// label as it was (measured; on table_scene_mug, where it matters, it changes labels and
+// halves the time, docs/cupec.md).
+TEST(CupecSim, BoundedGGivesTheLabelsOfTheUnboundedOnTheSimulatedScenes) {
+  const Exec exec{Backend::Tbb, 2};
+  for (const char* name : {"office", "polyhedra", "random"}) {
+    const sim::SceneDesc desc = sim::builtin_scene(name, 1);
+    sim::ScannerConfig cfg;
+    cfg.seed = 1;
+    const sim::RayScene rays(sim::triangulate_scene(desc));
+    const Scan scan = sim::simulate_scan(
+        rays, cfg, sim::sensor_pose(desc.sensor.position, desc.sensor.yaw_deg), exec);
+    const Mesh mesh = build_mesh(exec, scan);
+    const Normals normals = estimate_normals(exec, scan, mesh);
+    CupecParams unbounded;
+    unbounded.expand_depth = 0;
+    ASSERT_GT(CupecParams{}.expand_depth, 0);
+    EXPECT_EQ(segment_cupec(exec, scan, mesh, normals, {}).label,
+              segment_cupec(exec, scan, mesh, normals, unbounded).label)
+        << name;
+  }
+}
+
 // Not run by ctest (DISABLED_): the seed sweep behind docs/cupec.md's table of the second
 // ExpandSegment pass. Run it with
 //   build/tests/test_cupec_sim --gtest_also_run_disabled_tests --gtest_filter='*SeedSweep*'

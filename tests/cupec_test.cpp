@@ -189,6 +189,9 @@ TEST(Cupec, RejectsMismatchedInputAndBadParameters) {
   CupecParams bad;
   bad.sigma_p = -1;
   EXPECT_THROW(segment_cupec({}, s, m, n, bad), Error);
+  CupecParams bad_depth;
+  bad_depth.expand_depth = -1;
+  EXPECT_THROW(segment_cupec({}, s, m, n, bad_depth), Error);
   Mesh small = m;
   small.cols = 9;
   EXPECT_THROW(segment_cupec({}, s, small, n, {}), Error);

@@ -49,6 +49,11 @@ struct CupecParams {
   /// region_growing.cpp says why.
   double regrow_normal_agreement = 1.0;
   double parallel_tol = 0.05;  ///< ||n - n'|| below this: planes parallel, eq. (4) undefined
+  /// Alg. 2 line 5, beyond the report: G keeps only the vertices within expand_depth mesh
+  /// steps (BFS layers) of F when the part beyond reaches F'' (the band where F's plane runs on
+  /// across F', far from their boundary); expand_segment.cpp says why. 0 = unbounded (the
+  /// report's G). >= 0.
+  int expand_depth = 8;
 };
 
 /// Range noise of a scan along the surface normal, metres: the median over vertices of the

@@ -56,11 +56,40 @@ ExpandStats expand_segment(State& s, int32_t f, const std::vector<int32_t>& fron
           s.in_g.insert(u), g.push_back(u);
       });
     }
-    for (size_t h = 0; h < g.size(); ++h)
+    // The growth runs layer by layer (g is the BFS queue; layer d holds the vertices d mesh
+    // steps from F). Beyond the report: G is bounded to the first params.expand_depth layers
+    // when a vertex beyond them touches F'' (a neighbour in F' that fails criterion (2)).
+    // Why: F's plane runs on across F' along the line where the two planes meet, so G grows
+    // as a band of width sigma_p / sin(angle) along that line, far past the end of F's and
+    // F''s common boundary (measured on table_scene_mug: G vertices at median depth ~26
+    // layers, 32 % beyond 48, while 99 % of the steps move nothing deeper than 16 layers). A
+    // band inside F' has F'' on both sides: the optimal cut (line 15) stays near F and leaves
+    // the far band to F', but Connect, the components and the cut all work on it; and a band
+    // that crosses F' splits it in two, so Connect's flood runs to its bound. Bounded, the far
+    // band stays in F'' (F' keeps it, as the cut would). A far part that touches no F'' (G
+    // takes the rest of F', e.g. a fragment lying on F's plane) is kept whole: there the
+    // report's G moves entirely to F (line 19 with no F''), at any depth.
+    const int depth_limit = s.params.expand_depth;
+    size_t layer_end = g.size(), near_end = g.size();
+    int depth = 1;
+    bool bounded = false;
+    for (size_t h = 0; h < g.size() && !bounded; ++h) {
+      if (h == layer_end) {
+        layer_end = g.size();
+        if (++depth == depth_limit + 1) near_end = h;
+      }
+      bool touches_f2 = false;
       s.for_each_neighbour(g[h], [&](int u, int) {
-        if (s.seg[u] == fp && !s.in_g.contains(u) && s.criterion2(pf, u))
-          s.in_g.insert(u), g.push_back(u);
+        if (s.seg[u] != fp || s.in_g.contains(u)) return;
+        if (s.criterion2(pf, u)) s.in_g.insert(u), g.push_back(u);
+        else touches_f2 = true;  // u fails (2) from every neighbour: u is in F''
       });
+      bounded = depth_limit > 0 && depth > depth_limit && touches_f2;
+    }
+    if (bounded) {  // the layers beyond depth_limit leave G (they stay in F')
+      for (size_t h = near_end; h < g.size(); ++h) s.in_g.erase(g[h]);
+      g.resize(near_end);
+    }
     if (g.empty()) continue;
     ++st.grown;
     // Lines 6-7: F'' = F' \ G, made connected by Connect (its paths leave G).

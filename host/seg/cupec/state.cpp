@@ -76,9 +76,9 @@ void init_state(State& s, const Exec& exec, const Scan& scan, const Mesh& mesh,
     throw Error(who, "mesh does not match the scan grid");
   if (normals.n.size() != 3 * scan.size()) throw Error(who, "normals do not match the scan grid");
   if (!(p.sigma_p > 0) || !(p.noise_factor > 0) || !(p.sigma_p_min > 0) || !(p.sigma_p_per_m >= 0) || !(p.sigma_n > 0) || p.min_size < 1 ||
-      p.refits < 0 || p.expand_min_size < 0 || p.expand_passes < 1 || p.expand_passes > 2 || !(p.parallel_tol > 0) || !(p.regrow_normal_agreement >= 0))
+      p.refits < 0 || p.expand_min_size < 0 || p.expand_passes < 1 || p.expand_passes > 2 || p.expand_depth < 0 || !(p.parallel_tol > 0) || !(p.regrow_normal_agreement >= 0))
     throw Error("cupec", "parameter out of range (sigma_p >= 0, noise_factor > 0, sigma_p_min > 0, sigma_p_per_m >= 0, sigma_n > 0, "
-                         "min_size >= 1, refits >= 0, expand_min_size >= 0, expand_passes 1 or 2, parallel_tol > 0, "
+                         "min_size >= 1, refits >= 0, expand_min_size >= 0, expand_passes 1 or 2, expand_depth >= 0, parallel_tol > 0, "
                          "regrow_normal_agreement >= 0)");
   s.rows = scan.rows;
   s.cols = scan.cols;
