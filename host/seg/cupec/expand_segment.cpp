@@ -62,13 +62,15 @@ ExpandStats expand_segment(State& s, int32_t f, const std::vector<int32_t>& fron
     // Why: F's plane runs on across F' along the line where the two planes meet, so G grows
     // as a band of width sigma_p / sin(angle) along that line, far past the end of F's and
     // F''s common boundary (measured on table_scene_mug: G vertices at median depth ~26
-    // layers, 32 % beyond 48, while 99 % of the steps move nothing deeper than 16 layers). A
-    // band inside F' has F'' on both sides: the optimal cut (line 15) stays near F and leaves
-    // the far band to F', but Connect, the components and the cut all work on it; and a band
-    // that crosses F' splits it in two, so Connect's flood runs to its bound. Bounded, the far
-    // band stays in F'' (F' keeps it, as the cut would). A far part that touches no F'' (G
-    // takes the rest of F', e.g. a fragment lying on F's plane) is kept whole: there the
-    // report's G moves entirely to F (line 19 with no F''), at any depth.
+    // layers, 32 % beyond 48, while 97 % of the steps move nothing deeper than 8 layers and
+    // 99 % nothing deeper than 16). A band inside F' has F'' on both sides: the optimal cut
+    // (line 15) stays near F and leaves the far band to F', but Connect, the components and
+    // the cut all work on it; and a band that crosses F' splits it in two, so Connect's flood
+    // runs to its bound. Bounded, the far band stays in F'' (F' keeps it, as the cut would).
+    // A far part that touches no F'' (G takes the rest of F', e.g. a fragment lying on F's
+    // plane) is kept whole: there the report's G moves entirely to F (line 19 with no F''),
+    // at any depth. Tests: CupecSim.BoundedG... (labels of the unbounded G on the simulator's
+    // scenes) and every quality test; docs/cupec.md has the figures.
     const int depth_limit = s.params.expand_depth;
     size_t layer_end = g.size(), near_end = g.size();
     int depth = 1;
