@@ -1,6 +1,7 @@
 // Przybylski & Putz on the simulated 181 x 361 office scan (SICK LMS 200 pattern, 5 mm noise):
 // stages 1-5 (segmentation), 6 (refinement) and 7 (simplification, both modes), and the whole
-// chain with the mesh and normal kernels in front, per CPU back-end (2 threads).
+// chain with the mesh and normal kernels in front, per CPU back-end (2 threads); stages 1-7
+// also with their outputs reused from iteration to iteration (BM_Stages1to7Reused).
 // Run: build/bench/bench_przybylski --benchmark_repetitions=5 --benchmark_report_aggregates_only
 #include <benchmark/benchmark.h>
 
@@ -79,6 +80,36 @@ void BM_Stages1to7(benchmark::State& state) {
   state.SetLabel(std::string(backend_name(exec.backend)) + " " + simplify_mode_name(mode));
 }
 
+/// Stages 1-7 as a caller that processes scan after scan runs them: one Segmentation, refined
+/// positions and PlanarMesh kept across iterations, the library reusing their buffers (the
+/// overloads taking the output), so no call gets fresh pages for its results.
+void BM_Stages1to7Reused(benchmark::State& state) {
+  const Scan& scan = office();
+  const Exec exec = exec_of(state);
+  const Mesh mesh = build_mesh(exec, scan);
+  const Normals normals = estimate_normals(exec, scan, mesh);
+  const SimplifyMode mode = static_cast<SimplifyMode>(state.range(1));
+  Segmentation seg;
+  std::vector<float> xyz;
+  PlanarMesh pm;
+  std::map<std::string, double> stage_total;
+  for (auto _ : state) {
+    segment_przybylski(exec, scan, mesh, normals, {}, seg);
+    refine_segments(exec, scan, mesh, seg, {}, xyz);
+    simplify_planes(mesh, seg, xyz, mode, {}, exec, pm);
+    benchmark::DoNotOptimize(pm.tri.data());
+    for (const auto& [name, t] : seg.stage_ms) stage_total["ms_" + name] += t;
+  }
+  if (seg.segment_count() < 10 || pm.triangle_count() == 0)
+    state.SkipWithError("implausible result");
+  for (const auto& [name, t] : stage_total)
+    state.counters[name] = benchmark::Counter(t, benchmark::Counter::kAvgIterations);
+  state.counters["segments"] = seg.segment_count();
+  state.counters["triangles"] = static_cast<double>(pm.triangle_count());
+  state.SetLabel(std::string(backend_name(exec.backend)) + " " + simplify_mode_name(mode) +
+                 " reused");
+}
+
 /// The same with the mesh and normal kernels in the loop: scan in, planar mesh out.
 void BM_ScanToPlanarMesh(benchmark::State& state) {
   const Scan& scan = office();
@@ -130,6 +161,9 @@ BENCHMARK(BM_Stages1to7)
 BENCHMARK(BM_Stages1to7)
     ->ArgsProduct({{kTbb}, {1, 2}})
     ->MeasureProcessCPUTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Stages1to7Reused)
+    ->ArgsProduct({{kSerial, kTbb, kOmp}, {1, 2}})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ScanToPlanarMesh)
     ->ArgsProduct({{kSerial, kTbb}, {1, 2}})

@@ -16,9 +16,14 @@ class MeshBuilder {
  public:
   /// The grid-to-output index map is a per-thread buffer kept across calls (no fresh pages
   /// per scan): one MeshBuilder per thread at a time.
-  MeshBuilder(const std::vector<float>& grid_xyz, const Segmentation& seg)
-      : grid_(grid_xyz), seg_(seg), index_(index_buffer()) {
+  /// The mesh is built in `reuse`'s buffers (emptied; their capacity kept).
+  MeshBuilder(const std::vector<float>& grid_xyz, const Segmentation& seg, PlanarMesh reuse = {})
+      : grid_(grid_xyz), seg_(seg), index_(index_buffer()), out_(std::move(reuse)) {
     index_.assign(grid_xyz.size() / 3, kNone);
+    out_.xyz.clear();
+    out_.tri.clear();
+    out_.segment.clear();
+    out_.seam_tri.clear();
   }
   /// Room for `vertices` vertices and `triangles` planar triangles without reallocation.
   void reserve(size_t vertices, size_t triangles) {

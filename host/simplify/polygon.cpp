@@ -248,8 +248,8 @@ void segment_triangles(const Mesh& mesh, const Segmentation& seg, const std::vec
 }  // namespace
 
 PlanarMesh polygons(const Mesh& mesh, const Segmentation& seg, const std::vector<float>& xyz,
-                    const SimplifyParams& params, const Exec& exec) {
-  MeshBuilder out(xyz, seg);
+                    const SimplifyParams& params, const Exec& exec, PlanarMesh reuse) {
+  MeshBuilder out(xyz, seg, std::move(reuse));
   if (mesh.rows < 2 || mesh.cols < 2) return out.take();
   std::vector<HalfEdge> edges = boundary_edges(mesh, seg.label);
   std::stable_sort(edges.begin(), edges.end(),

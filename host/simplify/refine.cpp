@@ -41,6 +41,13 @@ bool corner_point(const Plane& a, const Plane& b, const Plane& c, Eigen::Vector3
 
 std::vector<float> refine_segments(const Exec& exec, const Scan& scan, const Mesh& mesh,
                                    const Segmentation& seg, const RefineParams& params) {
+  std::vector<float> out;
+  refine_segments(exec, scan, mesh, seg, params, out);
+  return out;
+}
+
+void refine_segments(const Exec& exec, const Scan& scan, const Mesh& mesh, const Segmentation& seg,
+                     const RefineParams& params, std::vector<float>& out) {
   const size_t n = scan.size();
   if (seg.label.size() != n || mesh.nbr.size() != n || scan.xyz.size() != 3 * n ||
       mesh.rows < 0 || mesh.cols < 0 ||
@@ -53,7 +60,7 @@ std::vector<float> refine_segments(const Exec& exec, const Scan& scan, const Mes
   // improvement of that smoothed point. A vertex reads only its own position and its
   // neighbours' labels, so one pass writes the output (order-free, any back-end).
   // One row per task (a row knows its vertices' grid positions: no division per vertex).
-  std::vector<float> out(scan.xyz);
+  out.assign(scan.xyz.begin(), scan.xyz.end());
   const int cols = mesh.cols;
   auto refine_vertex = [&](size_t i, int r, int c) {
     const int a = seg.label[i];
@@ -102,7 +109,6 @@ std::vector<float> refine_segments(const Exec& exec, const Scan& scan, const Mes
     const int r = static_cast<int>(rr);
     for (int c = 0; c < cols; ++c) refine_vertex(rr * static_cast<size_t>(cols) + c, r, c);
   });
-  return out;
 }
 
 }  // namespace dualmap

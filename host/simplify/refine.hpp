@@ -31,4 +31,10 @@ struct RefineParams {
 std::vector<float> refine_segments(const Exec& exec, const Scan& scan, const Mesh& mesh,
                                    const Segmentation& seg, const RefineParams& params = {});
 
+/// The same into `out` (3 floats per scan vertex), reusing its buffer from an earlier call (no
+/// fresh pages for a caller that refines scan after scan); the result is the same as a fresh
+/// call's. Throws as above, `out` unchanged then.
+void refine_segments(const Exec& exec, const Scan& scan, const Mesh& mesh, const Segmentation& seg,
+                     const RefineParams& params, std::vector<float>& out);
+
 }  // namespace dualmap

@@ -41,8 +41,8 @@ size_t planar_triangle_count(const Mesh& mesh, const std::vector<int32_t>& label
 namespace simplify_detail {
 
 PlanarMesh plain(const Mesh& mesh, const Segmentation& seg, const std::vector<float>& xyz,
-                 const SimplifyParams& params, const Exec& exec) {
-  MeshBuilder out(xyz, seg);
+                 const SimplifyParams& params, const Exec& exec, PlanarMesh reuse) {
+  MeshBuilder out(xyz, seg, std::move(reuse));
   const size_t cols = static_cast<size_t>(mesh.cols);
   for (int r = 0; r + 1 < mesh.rows; ++r)
     for (int c = 0; c + 1 < mesh.cols; ++c) {
@@ -102,6 +102,14 @@ void add_seams(MeshBuilder& out, const Mesh& mesh, const Segmentation& seg,
 PlanarMesh simplify_planes(const Mesh& mesh, const Segmentation& seg,
                            const std::vector<float>& xyz, SimplifyMode mode,
                            const SimplifyParams& params, const Exec& exec) {
+  PlanarMesh out;
+  simplify_planes(mesh, seg, xyz, mode, params, exec, out);
+  return out;
+}
+
+void simplify_planes(const Mesh& mesh, const Segmentation& seg, const std::vector<float>& xyz,
+                     SimplifyMode mode, const SimplifyParams& params, const Exec& exec,
+                     PlanarMesh& out) {
   const size_t n = static_cast<size_t>(mesh.rows) * static_cast<size_t>(mesh.cols);
   if (seg.label.size() != n || mesh.tri.size() != n || xyz.size() != 3 * n)
     throw Error("simplify", "segmentation, mesh and vertex positions sizes disagree");
@@ -110,11 +118,16 @@ PlanarMesh simplify_planes(const Mesh& mesh, const Segmentation& seg,
       throw Error("simplify", "label " + std::to_string(l) + " has no plane");
   if (!(params.sigma_p >= 0.0f)) throw Error("simplify", "sigma_p must be >= 0");
   switch (mode) {
-    case SimplifyMode::None: return simplify_detail::plain(mesh, seg, xyz, params, exec);
-    case SimplifyMode::Squares: return simplify_detail::squares(mesh, seg, xyz, params, exec);
-    case SimplifyMode::Polygon: return simplify_detail::polygons(mesh, seg, xyz, params, exec);
+    case SimplifyMode::None:
+      out = simplify_detail::plain(mesh, seg, xyz, params, exec, std::move(out));
+      return;
+    case SimplifyMode::Squares:
+      out = simplify_detail::squares(mesh, seg, xyz, params, exec, std::move(out));
+      return;
+    case SimplifyMode::Polygon:
+      out = simplify_detail::polygons(mesh, seg, xyz, params, exec, std::move(out));
+      return;
   }
-  return {};
 }
 
 }  // namespace dualmap

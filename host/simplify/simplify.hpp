@@ -62,6 +62,13 @@ PlanarMesh simplify_planes(const Mesh& mesh, const Segmentation& seg,
                            const SimplifyParams& params = {},
                            const Exec& exec = Exec{Backend::Serial, 1});
 
+/// The same into `out`, reusing the buffers `out` holds from an earlier call (any scan size):
+/// no fresh pages for a caller that simplifies scan after scan with one PlanarMesh. The result
+/// is the same as a fresh call's. Throws as above, `out` unchanged then.
+void simplify_planes(const Mesh& mesh, const Segmentation& seg, const std::vector<float>& xyz,
+                     SimplifyMode mode, const SimplifyParams& params, const Exec& exec,
+                     PlanarMesh& out);
+
 /// Number of mesh triangles whose three vertices lie in one segment (mode none's count).
 size_t planar_triangle_count(const Mesh& mesh, const std::vector<int32_t>& label);
 
@@ -92,12 +99,13 @@ inline bool triangle_in_segment(const Mesh& mesh, const std::vector<int32_t>& la
   const size_t other = (t == kTriUpper) ? a + 1 : a + cols;
   return label[a] == k && label[other] == k && label[a + cols + 1] == k;
 }
+/// The three modes; each builds its result in `reuse`'s buffers (emptied first).
 PlanarMesh squares(const Mesh& mesh, const Segmentation& seg, const std::vector<float>& xyz,
-                   const SimplifyParams& params, const Exec& exec);
+                   const SimplifyParams& params, const Exec& exec, PlanarMesh reuse = {});
 PlanarMesh polygons(const Mesh& mesh, const Segmentation& seg, const std::vector<float>& xyz,
-                    const SimplifyParams& params, const Exec& exec);
+                    const SimplifyParams& params, const Exec& exec, PlanarMesh reuse = {});
 PlanarMesh plain(const Mesh& mesh, const Segmentation& seg, const std::vector<float>& xyz,
-                 const SimplifyParams& params, const Exec& exec);
+                 const SimplifyParams& params, const Exec& exec, PlanarMesh reuse = {});
 }  // namespace simplify_detail
 
 }  // namespace dualmap

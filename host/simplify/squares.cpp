@@ -34,9 +34,9 @@ constexpr int kUpperFate = 2, kLowerFate = 4;
 }  // namespace
 
 PlanarMesh squares(const Mesh& mesh, const Segmentation& seg, const std::vector<float>& xyz,
-                   const SimplifyParams& params, const Exec& exec) {
+                   const SimplifyParams& params, const Exec& exec, PlanarMesh reuse) {
   const int rows = mesh.rows, cols = mesh.cols;
-  MeshBuilder out(xyz, seg);
+  MeshBuilder out(xyz, seg, std::move(reuse));
   if (rows < 2 || cols < 2) return out.take();
   const int crows = rows - 1, ccols = cols - 1;
   auto vid = [&](int r, int c) { return static_cast<size_t>(r) * cols + c; };

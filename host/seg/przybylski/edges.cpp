@@ -82,11 +82,17 @@ void forward_row(const float* xyz, const float* nrm, const uint8_t* nbr, const f
 
 EdgeMasks edge_masks(const Exec& exec, const Scan& scan, const Mesh& mesh, const Normals& normals,
                      const PrzybylskiParams& params) {
-  const size_t n = scan.size();
   EdgeMasks m;
-  m.near.resize(n);
+  edge_masks(exec, scan, mesh, normals, params, m);
+  return m;
+}
+
+void edge_masks(const Exec& exec, const Scan& scan, const Mesh& mesh, const Normals& normals,
+                const PrzybylskiParams& params, EdgeMasks& m) {
+  const size_t n = scan.size();
+  m.near.resize(n);  // every byte is written below
   m.primary.resize(n);
-  if (n == 0) return m;
+  if (n == 0) return;
   const Eigen::Vector3f o = sensor_origin(scan);
   const float* xyz = scan.xyz.data();
   const float* nrm = normals.n.data();
@@ -132,7 +138,6 @@ EdgeMasks edge_masks(const Exec& exec, const Scan& scan, const Mesh& mesh, const
     m.near[j] = static_cast<uint8_t>(near_bits);
     m.primary[j] = static_cast<uint8_t>(primary_bits);
   });
-  return m;
 }
 
 }  // namespace dualmap::przybylski

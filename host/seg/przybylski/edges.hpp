@@ -23,6 +23,9 @@ struct EdgeMasks {
 /// result does not depend on the back-end or thread count.
 EdgeMasks edge_masks(const Exec& exec, const Scan& scan, const Mesh& mesh, const Normals& normals,
                      const PrzybylskiParams& params);
+/// The same into `m`, its buffers reused.
+void edge_masks(const Exec& exec, const Scan& scan, const Mesh& mesh, const Normals& normals,
+                const PrzybylskiParams& params, EdgeMasks& m);
 
 /// The index step to mesh neighbour k (kNeighbourOffsets order) of a rows x cols grid.
 struct NeighbourSteps {

@@ -77,8 +77,16 @@ std::vector<int32_t> primary_segmentation(const Scan& scan, const Mesh& mesh,
 std::vector<int32_t> primary_segmentation(const Exec& exec, const Scan& scan, const Mesh& mesh,
                                           const Normals& normals, const EdgeMasks& masks,
                                           const PrzybylskiParams& params, int& count) {
+  std::vector<int32_t> label;
+  primary_segmentation(exec, scan, mesh, normals, masks, params, label, count);
+  return label;
+}
+
+void primary_segmentation(const Exec& exec, const Scan& scan, const Mesh& mesh,
+                          const Normals& normals, const EdgeMasks& masks,
+                          const PrzybylskiParams& params, std::vector<int32_t>& label, int& count) {
   const size_t n = scan.size();
-  std::vector<int32_t> label(n, 0);
+  label.assign(n, 0);
   count = 0;
   const float* nrm = normals.n.data();
   std::vector<uint32_t> stack;
@@ -107,7 +115,6 @@ std::vector<int32_t> primary_segmentation(const Exec& exec, const Scan& scan, co
       });
     }
   }
-  return label;
 }
 
 }  // namespace dualmap::przybylski

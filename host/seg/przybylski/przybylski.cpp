@@ -12,6 +12,13 @@ namespace dualmap {
 
 Segmentation segment_przybylski(const Exec& exec, const Scan& scan, const Mesh& mesh,
                                 const Normals& normals, const PrzybylskiParams& params) {
+  Segmentation seg;
+  segment_przybylski(exec, scan, mesh, normals, params, seg);
+  return seg;
+}
+
+void segment_przybylski(const Exec& exec, const Scan& scan, const Mesh& mesh,
+                        const Normals& normals, const PrzybylskiParams& params, Segmentation& seg) {
   const size_t n = scan.size();
   if (scan.xyz.size() != 3 * n)
     throw Error("przybylski", "scan has " + std::to_string(scan.xyz.size()) +
@@ -24,7 +31,10 @@ Segmentation segment_przybylski(const Exec& exec, const Scan& scan, const Mesh& 
   if (!(params.grow_distance > 0.0f) || !(params.d_max > 0.0f) || params.min_points < 0)
     throw Error("przybylski", "grow_distance and d_max must be > 0 and min_points >= 0");
 
-  Segmentation seg;
+  // The label buffer of `seg` is reused (stage 4 swaps it with its own, kept per thread).
+  std::vector<int32_t> label = std::move(seg.label);
+  seg.planes.clear();
+  seg.stage_ms.clear();
   auto clock = std::chrono::steady_clock::now();
   auto lap = [&](const char* name) {
     const auto now = std::chrono::steady_clock::now();
@@ -32,11 +42,13 @@ Segmentation segment_przybylski(const Exec& exec, const Scan& scan, const Mesh& 
     clock = now;
   };
   // The per-edge conditions of stages 1 and 4, data-parallel; the growths then read bits.
-  const przybylski::EdgeMasks masks = przybylski::edge_masks(exec, scan, mesh, normals, params);
+  // Kept per thread from call to call (no fresh pages); the tasks read it through `masks`.
+  static thread_local przybylski::EdgeMasks masks_buffer;
+  przybylski::EdgeMasks& masks = masks_buffer;
+  przybylski::edge_masks(exec, scan, mesh, normals, params, masks);
   lap("edge tests");
   int count = 0;
-  std::vector<int32_t> label =
-      przybylski::primary_segmentation(exec, scan, mesh, normals, masks, params, count);
+  przybylski::primary_segmentation(exec, scan, mesh, normals, masks, params, label, count);
   lap("primary");
   const std::vector<przybylski::SegmentFit> fits =
       przybylski::fit_segments(exec, scan, label, count, params);
@@ -49,7 +61,6 @@ Segmentation segment_przybylski(const Exec& exec, const Scan& scan, const Mesh& 
   lap("merge");
   seg.label = std::move(label);
   seg.planes = std::move(planes);
-  return seg;
 }
 
 }  // namespace dualmap

@@ -81,6 +81,13 @@ struct PrzybylskiParams {
 Segmentation segment_przybylski(const Exec& exec, const Scan& scan, const Mesh& mesh,
                                 const Normals& normals, const PrzybylskiParams& params = {});
 
+/// The same into `out`, reusing the buffers `out` holds from an earlier call (any scan size):
+/// a caller that segments scan after scan with one Segmentation gets no fresh pages for the
+/// labels (with glibc's default allocator settings a fresh page costs tens of microseconds on
+/// this project's machines). The result is the same as a fresh call's.
+void segment_przybylski(const Exec& exec, const Scan& scan, const Mesh& mesh,
+                        const Normals& normals, const PrzybylskiParams& params, Segmentation& out);
+
 struct SegmentOptions;
 
 /// The parameters `dualmap segment` options stand for: sigma_p -> grow_distance (metres),

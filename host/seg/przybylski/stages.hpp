@@ -31,6 +31,10 @@ std::vector<int32_t> primary_segmentation(const Scan& scan, const Mesh& mesh,
 std::vector<int32_t> primary_segmentation(const Exec& exec, const Scan& scan, const Mesh& mesh,
                                           const Normals& normals, const EdgeMasks& masks,
                                           const PrzybylskiParams& params, int& count);
+/// The same into `label` (resized to the scan, its buffer reused).
+void primary_segmentation(const Exec& exec, const Scan& scan, const Mesh& mesh,
+                          const Normals& normals, const EdgeMasks& masks,
+                          const PrzybylskiParams& params, std::vector<int32_t>& label, int& count);
 
 /// Stage 2 + 3 result for one segment.
 struct SegmentFit {
