@@ -62,10 +62,26 @@ struct Cut : CutRoles {
     return m != State::kNoCachedRegion ? (m >> k & 1) != 0 : region_wedge_computed(v, k);
   }
   /// Fills s.region_cache for `vertices` (needs their roles cached: in_region reads them).
+  /// The same bits as region_wedge_computed(v, k) for k = 0..5, with v's row and column
+  /// found once and each wedge's corners taken as v, v + delta[k], v + delta[k+1] (wedge k
+  /// lies between neighbour directions k and k+1; a wedge whose cell is inside the grid has
+  /// all three corners inside it), v's own role read once.
   void cache_regions(const std::vector<int32_t>& vertices) const {
+    const int C = s.cols, last_row = s.rows - 1, last_col = s.cols - 1;
     for (int32_t v : vertices) {
       uint8_t m = 0;
-      for (int k = 0; k < 6; ++k) m |= static_cast<uint8_t>(region_wedge_computed(v, k) << k);
+      const CutRole rv = role(v);
+      if (rv != kOther) {
+        const int r = v / C, c = v - r * C;
+        for (int k = 0; k < 6; ++k) {
+          const int rr = r + kWedgeCell[k][0], cc = c + kWedgeCell[k][1];
+          if (rr < 0 || cc < 0 || rr >= last_row || cc >= last_col) continue;
+          if (!(s.tri[rr * C + cc] & (kWedgeLower[k] ? kTriLower : kTriUpper))) continue;
+          const CutRole ra = role(v + s.delta[k]), rb = role(v + s.delta[k == 5 ? 0 : k + 1]);
+          if (ra == kOther || rb == kOther) continue;
+          if (rv == kGi || ra == kGi || rb == kGi) m |= static_cast<uint8_t>(1u << k);
+        }
+      }
       s.region_cache[v] = m;
     }
   }
