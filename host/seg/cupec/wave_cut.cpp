@@ -57,7 +57,7 @@ struct Cut : CutRoles {
   /// Whether wedge k (mod 6) of v is a triangle of H: from s.region_cache where cut_component
   /// filled it for v (the same value, one load), else computed.
   bool region_wedge(int v, int k) const {
-    k = ((k % 6) + 6) % 6;
+    k += k < 0 ? 6 : 0;  // callers pass k in -1 .. 5 (a direction or the one before it)
     const uint8_t m = s.region_cache[v];
     return m != State::kNoCachedRegion ? (m >> k & 1) != 0 : region_wedge_computed(v, k);
   }
@@ -287,6 +287,11 @@ CutKind cut_component(State& s, int32_t f, int32_t fp, int32_t ci, const std::ve
       s.tri_parent.set(t, -1 - he);  // entered from outside through boundary half-edge he
       (c == 0 ? cur : nxt).push_back(t);
     }
+    // The corner of the triangle across edge e of triangle t (Cut::edges' order) that is not
+    // on the edge, as an offset from t's cell: upper (r,c) -> lower(r-1,c) at (r-1,c),
+    // lower(r,c+1) at (r+1,c+2), lower(r,c) at (r+1,c); lower (r,c) -> upper(r,c-1) at
+    // (r,c-1), upper(r+1,c) at (r+2,c+1), upper(r,c) at (r,c+1).
+    const int third_corner[2][3] = {{-s.cols, s.cols + 2, s.cols}, {-1, 2 * s.cols + 1, 1}};
     int32_t d = 0;
     while (!cur.empty() || !nxt.empty()) {
       for (size_t h = 0; h < cur.size(); ++h) {
@@ -294,8 +299,15 @@ CutKind cut_component(State& s, int32_t f, int32_t fp, int32_t ci, const std::ve
         if (s.tri_dist.get(t, INT_MAX) != d) continue;  // stale entry
         int a[3], b[3], across[3];
         cut.edges(t, a, b, across);
+        const int* third = third_corner[t & 1];
         for (int e = 0; e < 3; ++e) {
-          if (!cut.in_region(across[e]) || !cut.crossable(a[e], b[e])) continue;
+          // in_region(across[e]) from the corners: the triangle across edge e has the edge's
+          // ends a[e], b[e] and the corner (t >> 1) + third[e] (a valid id keeps it inside).
+          if (across[e] < 0) continue;
+          const CutRole ra = cut.role(a[e]), rb = cut.role(b[e]), rc = cut.role((t >> 1) + third[e]);
+          if (ra == kOther || rb == kOther || rc == kOther || !(ra == kGi || rb == kGi || rc == kGi))
+            continue;
+          if (!cut.crossable(a[e], b[e])) continue;
           const int nd = d + cut.cost(a[e], b[e]);
           if (s.tri_dist.get(across[e], INT_MAX) <= nd) continue;
           s.tri_dist.set(across[e], nd);
