@@ -7,6 +7,7 @@
 #include <string>
 
 #include "host/core/error.hpp"
+#include "host/seg/przybylski/edges.hpp"
 #include "host/seg/przybylski/neighbours.hpp"
 #include "host/seg/przybylski/tasks.hpp"
 
@@ -62,6 +63,7 @@ void refine_segments(const Exec& exec, const Scan& scan, const Mesh& mesh, const
   // One row per task (a row knows its vertices' grid positions: no division per vertex).
   out.assign(scan.xyz.begin(), scan.xyz.end());
   const int cols = mesh.cols;
+  const przybylski::NeighbourSteps steps(mesh);
   auto refine_vertex = [&](size_t i, int r, int c) {
     const int a = seg.label[i];
     if (a <= 0 || !scan.valid(i)) return;
@@ -72,13 +74,19 @@ void refine_segments(const Exec& exec, const Scan& scan, const Mesh& mesh, const
     const Eigen::Vector3d p = q.cast<float>().cast<double>();
     for (int j = 0; j < 3; ++j) out[3 * i + j] = static_cast<float>(p[j]);
     int others[6], m = 0;
-    przybylski::for_each_neighbour(mesh, i, r, c, [&](size_t j) {
+    auto note = [&](size_t j) {
       const int b = seg.label[j];
       if (b <= 0 || b == a) return;
       for (int t = 0; t < m; ++t)
         if (others[t] == b) return;
       others[m++] = b;
-    });
+    };
+    // Away from the border every neighbour is in the grid: the walk by index steps, without
+    // the row and column checks the border needs (the same neighbours in the same order).
+    if (r > 0 && c > 0 && r + 1 < mesh.rows && c + 1 < cols)
+      przybylski::for_each_masked(steps, i, mesh.nbr[i], note);
+    else
+      przybylski::for_each_neighbour(mesh, i, r, c, note);
     if (m == 0) return;
     double best = params.sigma_p;
     Eigen::Vector3d target = p;

@@ -110,8 +110,15 @@ std::vector<SegmentFit> fit_segments(const Scan& scan, std::vector<int32_t>& lab
 std::vector<SegmentFit> fit_segments(const Exec& exec, const Scan& scan,
                                      std::vector<int32_t>& label, int count,
                                      const PrzybylskiParams& params) {
-  std::vector<SegmentFit> fits(count > 0 ? count : 0);
-  if (count <= 0) return fits;
+  std::vector<SegmentFit> fits;
+  fit_segments(exec, scan, label, count, params, fits);
+  return fits;
+}
+
+void fit_segments(const Exec& exec, const Scan& scan, std::vector<int32_t>& label, int count,
+                  const PrzybylskiParams& params, std::vector<SegmentFit>& fits) {
+  fits.assign(count > 0 ? count : 0, SegmentFit{});
+  if (count <= 0) return;
   const Eigen::Vector3d origin = sensor_origin(scan).cast<double>();
   static thread_local SegmentPoints members_buffer;
   SegmentPoints& members = members_buffer;  // the tasks read this thread's buffer
@@ -121,7 +128,6 @@ std::vector<SegmentFit> fit_segments(const Exec& exec, const Scan& scan,
     fits[k] = fit_one(scan, members.index.data() + members.offset[k], members.size(int(k) + 1),
                       origin, params, label.data());
   });
-  return fits;
 }
 
 std::vector<Plane> accept_segments(std::vector<int32_t>& label,

@@ -15,7 +15,9 @@ bool has_normal(const Normals& normals, size_t i) { return std::isfinite(normals
 /// buckets, index order inside a bucket: O(n) and deterministic). The top score and each
 /// vertex's bucket are found on exec's back-end (a maximum and per-vertex values: the same on
 /// every one), the sort itself is two plain passes.
-std::vector<uint32_t> seed_order(const Exec& exec, const Scan& scan, const Normals& normals) {
+/// The order is written into `order` (its buffer reused).
+void seed_order(const Exec& exec, const Scan& scan, const Normals& normals,
+                std::vector<uint32_t>& order) {
   const size_t n = scan.size();
   const bool scored = normals.planarity.size() == n;
   const float* const score = normals.planarity.data();
@@ -53,10 +55,9 @@ std::vector<uint32_t> seed_order(const Exec& exec, const Scan& scan, const Norma
   std::vector<uint32_t> start(kBuckets + 2, 0);  // bucket kNoSeed counts into start[kBuckets + 1]
   for (size_t i = 0; i < n; ++i) ++start[std::min<int>(key[i], kBuckets) + 1];
   for (int b = 0; b < kBuckets; ++b) start[b + 1] += start[b];
-  std::vector<uint32_t> order(start[kBuckets]);
+  order.resize(start[kBuckets]);
   for (size_t i = 0; i < n; ++i)
     if (key[i] != kNoSeed) order[start[key[i]]++] = static_cast<uint32_t>(i);
-  return order;
 }
 
 }  // namespace
@@ -92,7 +93,9 @@ void primary_segmentation(const Exec& exec, const Scan& scan, const Mesh& mesh,
   std::vector<uint32_t> stack;
   stack.reserve(1024);
   const NeighbourSteps steps(mesh);
-  for (uint32_t seed : seed_order(exec, scan, normals)) {
+  static thread_local std::vector<uint32_t> order;  // kept across calls: no fresh pages
+  seed_order(exec, scan, normals, order);
+  for (uint32_t seed : order) {
     if (label[seed] != 0) continue;
     const int32_t id = ++count;
     label[seed] = id;

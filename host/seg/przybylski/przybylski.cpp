@@ -50,8 +50,9 @@ void segment_przybylski(const Exec& exec, const Scan& scan, const Mesh& mesh,
   int count = 0;
   przybylski::primary_segmentation(exec, scan, mesh, normals, masks, params, label, count);
   lap("primary");
-  const std::vector<przybylski::SegmentFit> fits =
-      przybylski::fit_segments(exec, scan, label, count, params);
+  static thread_local std::vector<przybylski::SegmentFit> fits_buffer;  // no fresh pages
+  std::vector<przybylski::SegmentFit>& fits = fits_buffer;
+  przybylski::fit_segments(exec, scan, label, count, params, fits);
   lap("fit");
   std::vector<Plane> planes = przybylski::accept_segments(label, fits, params);
   lap("accept");

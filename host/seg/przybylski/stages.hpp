@@ -58,6 +58,9 @@ std::vector<SegmentFit> fit_segments(const Scan& scan, std::vector<int32_t>& lab
 std::vector<SegmentFit> fit_segments(const Exec& exec, const Scan& scan,
                                      std::vector<int32_t>& label, int count,
                                      const PrzybylskiParams& params);
+/// The same into `fits` (its buffer reused).
+void fit_segments(const Exec& exec, const Scan& scan, std::vector<int32_t>& label, int count,
+                  const PrzybylskiParams& params, std::vector<SegmentFit>& fits);
 
 /// Eq. (1): D = sum |d_i - mean(d)| / n over the points of `label == k`, d_i signed.
 double mean_absolute_deviation(const Scan& scan, const std::vector<int32_t>& label, int k,
