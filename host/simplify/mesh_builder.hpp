@@ -84,7 +84,9 @@ class MeshBuilder {
   void add_decided_triangle(uint32_t a, uint32_t b, uint32_t c, int32_t segment, uint8_t fate) {
     if (!(fate & kKept)) return;
     if (fate & kFlipped) std::swap(b, c);
-    out_.tri.insert(out_.tri.end(), {a, b, c});
+    out_.tri.push_back(a);  // three push_backs: cheaper than an insert of a list
+    out_.tri.push_back(b);
+    out_.tri.push_back(c);
     out_.segment.push_back(segment);
   }
   /// add_grid_triangle with its fate (grid_triangle_fate) decided already.

@@ -70,6 +70,12 @@ std::vector<size_t> seam_triangles(const Mesh& mesh, const Segmentation& seg,
   przybylski::parallel_for_tasks(exec, by_row.size(), [&](size_t r) {
     for (size_t c = 0; c + 1 < cols; ++c) {
       const size_t a = r * cols + c;
+      if (mesh.tri[a] == 0) continue;
+      // Most cells lie inside one segment or outside all: four equal corner labels make
+      // neither of its triangles a seam.
+      const int32_t l0 = seg.label[a];
+      if (l0 == seg.label[a + 1] && l0 == seg.label[a + cols] && l0 == seg.label[a + cols + 1])
+        continue;
       for (uint8_t t : {kTriUpper, kTriLower}) {
         if (!(mesh.tri[a] & t)) continue;
         const size_t b = t == kTriUpper ? a + 1 : a + cols, d = a + cols + 1;

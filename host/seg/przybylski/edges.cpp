@@ -123,20 +123,22 @@ void edge_masks(const Exec& exec, const Scan& scan, const Mesh& mesh, const Norm
     forward_row<1>(xyz, nrm, nbr, lim, rows, cols, params, r, near_mask, primary_mask, bk);
     forward_row<2>(xyz, nrm, nbr, lim, rows, cols, params, r, near_mask, primary_mask, bk);
   });
-  // Each vertex takes the bits its backward neighbours (directions k + 3) made for it.
-  parallel_for(exec, n, [&](size_t j) {
-    const int r = static_cast<int>(j / static_cast<size_t>(cols));
-    const int c = static_cast<int>(j % static_cast<size_t>(cols));
-    unsigned near_bits = m.near[j], primary_bits = m.primary[j];
-    for (int k = 0; k < 3; ++k) {
-      const int rr = r - kNeighbourOffsets[k][0], cc = c - kNeighbourOffsets[k][1];
-      if (rr < 0 || cc < 0) continue;
-      const uint8_t b = bk[static_cast<size_t>(rr) * static_cast<size_t>(cols) + cc];
-      near_bits |= ((b >> k) & 1u) << (k + 3);
-      primary_bits |= ((b >> (k + 3)) & 1u) << (k + 3);
+  // Each vertex takes the bits its backward neighbours (directions k + 3) made for it, one row
+  // per work item (the row and column known without a division per vertex).
+  parallel_for_tasks(exec, static_cast<size_t>(rows), [&](size_t rr) {
+    const size_t base = rr * static_cast<size_t>(cols);
+    for (int c = 0; c < cols; ++c) {
+      const size_t j = base + static_cast<size_t>(c);
+      unsigned near_bits = near_mask[j], primary_bits = primary_mask[j];
+      // k = 0 (left, c > 0), 1 (up-left, r > 0 and c > 0), 2 (up, r > 0).
+      const uint8_t b0 = c > 0 ? bk[j - 1] : 0;
+      const uint8_t b1 = rr > 0 && c > 0 ? bk[j - static_cast<size_t>(cols) - 1] : 0;
+      const uint8_t b2 = rr > 0 ? bk[j - static_cast<size_t>(cols)] : 0;
+      near_bits |= ((b0 & 1u) << 3) | (((b1 >> 1) & 1u) << 4) | (((b2 >> 2) & 1u) << 5);
+      primary_bits |= (((b0 >> 3) & 1u) << 3) | (((b1 >> 4) & 1u) << 4) | (((b2 >> 5) & 1u) << 5);
+      near_mask[j] = static_cast<uint8_t>(near_bits);
+      primary_mask[j] = static_cast<uint8_t>(primary_bits);
     }
-    m.near[j] = static_cast<uint8_t>(near_bits);
-    m.primary[j] = static_cast<uint8_t>(primary_bits);
   });
 }
 

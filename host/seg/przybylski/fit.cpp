@@ -13,6 +13,34 @@ namespace {
 
 Eigen::Vector3d point_d(const Scan& scan, size_t i) { return scan.point(i).cast<double>(); }
 
+/// PlaneMoments::add's sums, with the six distinct entries of the symmetric p p^T only:
+/// entries (r, c) and (c, r) are the same product (multiplication commutes exactly), added in
+/// the same order, so moments() holds PlaneMoments::add's bits at two thirds of the work.
+struct MomentSums {
+  size_t count = 0;
+  double s[3] = {0.0, 0.0, 0.0};
+  double o[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};  ///< xx, xy, xz, yy, yz, zz
+  void add(const Eigen::Vector3d& p) {
+    ++count;
+    s[0] += p[0];
+    s[1] += p[1];
+    s[2] += p[2];
+    o[0] += p[0] * p[0];
+    o[1] += p[0] * p[1];
+    o[2] += p[0] * p[2];
+    o[3] += p[1] * p[1];
+    o[4] += p[1] * p[2];
+    o[5] += p[2] * p[2];
+  }
+  PlaneMoments moments() const {
+    PlaneMoments m;
+    m.count = count;
+    m.sum = Eigen::Vector3d(s[0], s[1], s[2]);
+    m.outer << o[0], o[1], o[2], o[1], o[3], o[4], o[2], o[4], o[5];
+    return m;
+  }
+};
+
 /// The world-frame plane of moments m taken relative to point ref, facing the scanner.
 PlaneFit fit_world(const PlaneMoments& m, const Eigen::Vector3d& ref,
                    const Eigen::Vector3d& origin) {
@@ -62,8 +90,9 @@ SegmentFit fit_one(const Scan& scan, const uint32_t* pts, size_t n, const Eigen:
   if (n == 0) return fit;
   const Eigen::Vector3d ref = point_d(scan, pts[0]);
   // First least-squares fit and the mean point-plane distance.
-  PlaneMoments first;
-  for (size_t j = 0; j < n; ++j) first.add(point_d(scan, pts[j]) - ref);
+  MomentSums first_sums;
+  for (size_t j = 0; j < n; ++j) first_sums.add(point_d(scan, pts[j]) - ref);
+  const PlaneMoments first = first_sums.moments();
   const PlaneFit pf = fit_world(first, ref, origin);
   if (pf.ok) {
     // |d_i| once per point, kept for the outlier test (scratch of this thread, across calls).
@@ -82,9 +111,10 @@ SegmentFit fit_one(const Scan& scan, const uint32_t* pts, size_t n, const Eigen:
       if (distance[j] > limit) label[pts[j]] = 0;
   }
   // Second fit on the points kept, then eq. (1) with d-hat from the moments.
-  PlaneMoments second;
+  MomentSums second_sums;
   for (size_t j = 0; j < n; ++j)
-    if (label[pts[j]] != 0) second.add(point_d(scan, pts[j]) - ref);
+    if (label[pts[j]] != 0) second_sums.add(point_d(scan, pts[j]) - ref);
+  const PlaneMoments second = second_sums.moments();
   const PlaneFit f = fit_world(second, ref, origin);
   fit.size = static_cast<int>(second.count);
   fit.ok = f.ok;
