@@ -174,7 +174,8 @@ void secondary_segmentation(const Exec& exec, const Scan& scan, const Mesh& mesh
     uint32_t seed, begin, end;  ///< first point; its points are piece_points[begin, end)
     int32_t parent;
   };
-  std::vector<std::vector<Piece>> owner_pieces(static_cast<size_t>(count));
+  std::vector<std::vector<Piece>> owner_pieces(static_cast<size_t>(count)),
+      owner_dropped(static_cast<size_t>(count));
   if (ws.queue.size() != n) ws.queue.resize(n);
   uint32_t* const queue = ws.queue.data();
   uint32_t* const piece_points = queue;  // each owner's points fill its range of by_owner
@@ -200,13 +201,14 @@ void secondary_segmentation(const Exec& exec, const Scan& scan, const Mesh& mesh
         });
       }
       // Pieces too small to have been accepted in stage 3 are dropped (most are a few points).
-      if (static_cast<int>(tail - first) > params.min_points)
-        owner_pieces[k].push_back({seed, static_cast<uint32_t>(base + first),
-                                   static_cast<uint32_t>(base + tail), parent});
+      (static_cast<int>(tail - first) > params.min_points ? owner_pieces : owner_dropped)[k]
+          .push_back({seed, static_cast<uint32_t>(base + first),
+                      static_cast<uint32_t>(base + tail), parent});
     }
   });
   std::vector<Piece> pieces;
-  for (const std::vector<Piece>& list : owner_pieces) pieces.insert(pieces.end(), list.begin(), list.end());
+  for (const std::vector<Piece>& list : owner_pieces)
+    pieces.insert(pieces.end(), list.begin(), list.end());
   std::sort(pieces.begin(), pieces.end(),
             [](const Piece& a, const Piece& b) { return a.seed < b.seed; });
   std::vector<Plane> out_planes;
@@ -226,14 +228,27 @@ void secondary_segmentation(const Exec& exec, const Scan& scan, const Mesh& mesh
   // in index order), so no hole is left and every segment stays connected.
   // Only kept points beside such a point can take any (out[] only fills, so a kept point with
   // none beside it now never gets one): the growth from them alone is the same growth.
-  // Whether each point feeds it, one work item per point (inner[] is free again), then the
-  // feeding points in index order.
-  parallel_for(exec, n, [&](size_t i) {
-    bool feeds = false;
-    if (out[i] > 0)
-      for_each_masked(steps, i, near[i], [&](size_t nb) { feeds |= out[nb] == 0 && owner[nb] != 0; });
-    inner[i] = feeds;
-  });
+  // A kept point feeds it when a dropped point (owned, in no kept piece) is among its near
+  // neighbours: found from the dropped points (a few thousand on office, where a pass over
+  // every kept point's neighbours looked at all of them), each marking the kept points whose
+  // near mask holds the edge back to it (direction k from the dropped point is k + 3 mod 6
+  // from the kept one); inner[] (free again) holds the marks, then the feeding points are
+  // taken in index order.
+  std::fill(inner, inner + n, uint8_t{0});
+  const int rows = mesh.rows, cols = mesh.cols;
+  for (const std::vector<Piece>& list : owner_dropped)
+    for (const Piece& piece : list)
+      for (uint32_t q = piece.begin; q < piece.end; ++q) {
+        const uint32_t d = piece_points[q];
+        const int r = static_cast<int>(d / static_cast<uint32_t>(cols));
+        const int c = static_cast<int>(d % static_cast<uint32_t>(cols));
+        for (int k = 0; k < 6; ++k) {
+          const int rr = r + kNeighbourOffsets[k][0], cc = c + kNeighbourOffsets[k][1];
+          if (rr < 0 || cc < 0 || rr >= rows || cc >= cols) continue;
+          const size_t i = static_cast<size_t>(rr) * static_cast<size_t>(cols) + cc;
+          if (out[i] > 0 && ((near[i] >> ((k + 3) % 6)) & 1u)) inner[i] = 1;
+        }
+      }
   size_t tail = 0;
   for (size_t i = 0; i < n; ++i) {
     queue[tail] = static_cast<uint32_t>(i);
