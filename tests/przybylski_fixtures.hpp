@@ -69,6 +69,17 @@ inline Scan cast_scan(int rows, int cols, double az0, double az1, double el0, do
   return s;
 }
 
+/// Inside a 4 x 3 x 2.5 m box seen from (0, 0, 0), off-centre: five faces, labels 2..6.
+inline std::vector<Quad> box_room_quads() {
+  return {
+      {{2.5, -1.2, -1.0}, {0, 1, 0}, {0, 0, 1}, 3.0, 2.5, 2},   // x = 2.5 front
+      {{-1.5, 1.8, -1.0}, {1, 0, 0}, {0, 0, 1}, 4.0, 2.5, 3},   // y = 1.8 left
+      {{-1.5, -1.2, -1.0}, {1, 0, 0}, {0, 0, 1}, 4.0, 2.5, 4},  // y = -1.2 right
+      {{-1.5, -1.2, -1.0}, {1, 0, 0}, {0, 1, 0}, 4.0, 3.0, 5},  // z = -1 floor
+      {{-1.5, -1.2, 1.5}, {1, 0, 0}, {0, 1, 0}, 4.0, 3.0, 6},   // z = 1.5 ceiling
+  };
+}
+
 inline Scan cast_quads(int rows, int cols, double az0, double az1, double el0, double el1,
                        const std::vector<Quad>& quads, double sigma, unsigned seed) {
   return cast_scan(rows, cols, az0, az1, el0, el1,

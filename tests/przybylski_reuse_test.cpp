@@ -43,13 +43,7 @@ Input office() {
 /// A 90 x 180 box room (hand-made, smaller than office's 181 x 361).
 Input box_room() {
   using namespace testing_fixtures;
-  const std::vector<Quad> box{
-      {{2.5, -1.2, -1.0}, {0, 1, 0}, {0, 0, 1}, 3.0, 2.5, 2},
-      {{-1.5, 1.8, -1.0}, {1, 0, 0}, {0, 0, 1}, 4.0, 2.5, 3},
-      {{-1.5, -1.2, -1.0}, {1, 0, 0}, {0, 0, 1}, 4.0, 2.5, 4},
-      {{-1.5, -1.2, -1.0}, {1, 0, 0}, {0, 1, 0}, 4.0, 3.0, 5},
-      {{-1.5, -1.2, 1.5}, {1, 0, 0}, {0, 1, 0}, 4.0, 3.0, 6},
-  };
+  const std::vector<Quad> box = box_room_quads();
   Input in;
   in.scan = cast_quads(90, 180, -1.4, 1.4, -0.75, 0.75, box, 0.005, 21);
   const Exec exec{Backend::Tbb, 2};

@@ -307,13 +307,7 @@ TEST(PrzybylskiMerge, WallsAtTwentyDegreesAndParallelStepStayApart) {
 
 TEST(Przybylski, BoxRoomGivesOneSegmentPerFace) {
   // Inside a 4 x 3 x 2.5 m box, sensor at (0,0,0) off-centre; 5 mm noise.
-  const std::vector<Quad> box{
-      {{2.5, -1.2, -1.0}, {0, 1, 0}, {0, 0, 1}, 3.0, 2.5, 2},   // x = 2.5 front
-      {{-1.5, 1.8, -1.0}, {1, 0, 0}, {0, 0, 1}, 4.0, 2.5, 3},   // y = 1.8 left
-      {{-1.5, -1.2, -1.0}, {1, 0, 0}, {0, 0, 1}, 4.0, 2.5, 4},  // y = -1.2 right
-      {{-1.5, -1.2, -1.0}, {1, 0, 0}, {0, 1, 0}, 4.0, 3.0, 5},  // z = -1 floor
-      {{-1.5, -1.2, 1.5}, {1, 0, 0}, {0, 1, 0}, 4.0, 3.0, 6},   // z = 1.5 ceiling
-  };
+  const std::vector<Quad> box = box_room_quads();
   const Scan s = cast_quads(90, 180, -1.4, 1.4, -0.75, 0.75, box, 0.005, 21);
   const Mesh mesh = grid_mesh(s, 0.3f);
   const Normals normals = window_normals(s, mesh);
@@ -341,13 +335,7 @@ TEST(Przybylski, BoxRoomGivesOneSegmentPerFace) {
 }
 
 TEST(Przybylski, BoxRoomWithTheKernelsMeshAndNormalsOnEveryBackEnd) {
-  const std::vector<Quad> box{
-      {{2.5, -1.2, -1.0}, {0, 1, 0}, {0, 0, 1}, 3.0, 2.5, 2},
-      {{-1.5, 1.8, -1.0}, {1, 0, 0}, {0, 0, 1}, 4.0, 2.5, 3},
-      {{-1.5, -1.2, -1.0}, {1, 0, 0}, {0, 0, 1}, 4.0, 2.5, 4},
-      {{-1.5, -1.2, -1.0}, {1, 0, 0}, {0, 1, 0}, 4.0, 3.0, 5},
-      {{-1.5, -1.2, 1.5}, {1, 0, 0}, {0, 1, 0}, 4.0, 3.0, 6},
-  };
+  const std::vector<Quad> box = box_room_quads();
   const Scan s = cast_quads(90, 180, -1.4, 1.4, -0.75, 0.75, box, 0.005, 22);
   std::vector<int32_t> reference;
   for (Exec exec : {Exec{Backend::Serial, 1}, Exec{Backend::Tbb, 2}, Exec{Backend::OpenMP, 2}}) {

@@ -41,13 +41,7 @@ double triangle_area(const PlanarMesh& pm) {
   return a;
 }
 
-const std::vector<Quad> kBox{
-    {{2.5, -1.2, -1.0}, {0, 1, 0}, {0, 0, 1}, 3.0, 2.5, 2},   // x = 2.5 front
-    {{-1.5, 1.8, -1.0}, {1, 0, 0}, {0, 0, 1}, 4.0, 2.5, 3},   // y = 1.8 left
-    {{-1.5, -1.2, -1.0}, {1, 0, 0}, {0, 0, 1}, 4.0, 2.5, 4},  // y = -1.2 right
-    {{-1.5, -1.2, -1.0}, {1, 0, 0}, {0, 1, 0}, 4.0, 3.0, 5},  // z = -1 floor
-    {{-1.5, -1.2, 1.5}, {1, 0, 0}, {0, 1, 0}, 4.0, 3.0, 6},   // z = 1.5 ceiling
-};
+const std::vector<Quad> kBox = box_room_quads();
 
 TEST(Refine, PointsOnTheirPlanesAndBoundaryVerticesOnTheIntersectionLine) {
   const Scan s = cast_quads(60, 120, -1.2, 1.2, -0.6, 0.6, kBox, 0.005, 4);
