@@ -31,14 +31,20 @@ int bar_95(int n) { return (95 * n + 99) / 100; }
 /// The bar "at most 3 % of n", in whole regions.
 int bar_3(int n) { return 3 * n / 100; }
 
-SceneResult evaluate(const std::string& name) {
-  const sim::SceneDesc desc = sim::builtin_scene(name, 1);
-  sim::ScannerConfig cfg;  // noise_sigma = 5 mm
-  cfg.seed = 1;
+/// The built-in scene `name` (scene seed `seed`) scanned with the simulator's default SICK LMS
+/// 200 set-up (noise_sigma = 5 mm) and scan seed `seed`.
+Scan simulate(const std::string& name, uint64_t seed, const Exec& exec) {
+  const sim::SceneDesc desc = sim::builtin_scene(name, seed);
+  sim::ScannerConfig cfg;
+  cfg.seed = seed;
   const sim::RayScene rays(sim::triangulate_scene(desc));
+  return sim::simulate_scan(rays, cfg, sim::sensor_pose(desc.sensor.position, desc.sensor.yaw_deg),
+                            exec);
+}
+
+SceneResult evaluate(const std::string& name) {
   const Exec exec{Backend::Tbb, 2};
-  const Scan scan =
-      sim::simulate_scan(rays, cfg, sim::sensor_pose(desc.sensor.position, desc.sensor.yaw_deg), exec);
+  const Scan scan = simulate(name, 1, exec);
   const Mesh mesh = build_mesh(exec, scan);
   const Normals normals = estimate_normals(exec, scan, mesh);
   SegCompParams sp;
@@ -124,12 +130,7 @@ TEST(CupecSim, CurvedSceneSegmentsStayWithinSigmaP) {
 TEST(CupecSim, BoundedGGivesTheLabelsOfTheUnboundedOnTheSimulatedScenes) {
   const Exec exec{Backend::Tbb, 2};
   for (const char* name : {"office", "polyhedra", "random"}) {
-    const sim::SceneDesc desc = sim::builtin_scene(name, 1);
-    sim::ScannerConfig cfg;
-    cfg.seed = 1;
-    const sim::RayScene rays(sim::triangulate_scene(desc));
-    const Scan scan = sim::simulate_scan(
-        rays, cfg, sim::sensor_pose(desc.sensor.position, desc.sensor.yaw_deg), exec);
+    const Scan scan = simulate(name, 1, exec);
     const Mesh mesh = build_mesh(exec, scan);
     const Normals normals = estimate_normals(exec, scan, mesh);
     CupecParams unbounded;
@@ -153,12 +154,7 @@ TEST(CupecSim, DISABLED_SeedSweep) {
     double boundary[3] = {0, 0, 0};
     int runs = 0;
     for (uint64_t scan_seed = 1; scan_seed <= 3; ++scan_seed) {
-      const sim::SceneDesc desc = sim::builtin_scene(name, scan_seed);
-      sim::ScannerConfig cfg;
-      cfg.seed = scan_seed;
-      const sim::RayScene rays(sim::triangulate_scene(desc));
-      const Scan scan = sim::simulate_scan(
-          rays, cfg, sim::sensor_pose(desc.sensor.position, desc.sensor.yaw_deg), exec);
+      const Scan scan = simulate(name, scan_seed, exec);
       const Mesh mesh = build_mesh(exec, scan);
       const Normals normals = estimate_normals(exec, scan, mesh);
       SegCompParams sp;
