@@ -66,15 +66,21 @@ constexpr int kPlanes = 8;  // H, V, then edge direction k at 2 + k
 /// Largest window whose cells fit one word in reach_packed (a byte per window row).
 constexpr int kPackedWindowMax = 7;
 
-/// gpu::pca_reach_from_edges for w <= kPackedWindowMax with the whole window in one word:
-/// window row lr is byte lr (bit lc = column lc, bit 7 always clear), each edge direction one
-/// word, so a dilation step is six shifts: (0,+1) << 1, (0,-1) >> 1, (+1,0) << 8, (+1,+1) << 9,
-/// (-1,0) >> 8, (-1,-1) >> 9 (the element function's row moves). The reachable set is unique,
-/// so it is the element function's to the bit, however the fixpoint is reached.
-inline void reach_packed(const uint64_t e[6], int w, uint32_t reach[DUALMAP_PCA_MAX_WINDOW]) {
+/// gpu::pca_reach_from_edges (the same arguments) for w <= kPackedWindowMax with the whole
+/// window in one word: window row lr is byte lr (bit lc = column lc, bit 7 always clear), each
+/// edge direction one word, so a dilation step is six shifts: (0,+1) << 1, (0,-1) >> 1,
+/// (+1,0) << 8, (+1,+1) << 9, (-1,0) >> 8, (-1,-1) >> 9 (the element function's row moves).
+/// The reachable set is unique, so it is the element function's to the bit, however the
+/// fixpoint is reached.
+inline void reach_packed(const uint e_rows[6][DUALMAP_PCA_MAX_WINDOW], int w,
+                         uint32_t reach[DUALMAP_PCA_MAX_WINDOW]) {
   const int half = w / 2;
   uint64_t inside = 0;  // every cell of the window
-  for (int lr = 0; lr < w; ++lr) inside |= uint64_t((1u << w) - 1u) << (8 * lr);
+  uint64_t e[6] = {0, 0, 0, 0, 0, 0};
+  for (int lr = 0; lr < w; ++lr) {
+    inside |= uint64_t((1u << w) - 1u) << (8 * lr);
+    for (int k = 0; k < 6; ++k) e[k] |= uint64_t(e_rows[k][lr]) << (8 * lr);
+  }
   uint64_t r = uint64_t(1) << (8 * half + half);
   for (;;) {
     const uint64_t x = (r | ((r & e[0]) << 1) | ((r & e[3]) >> 1) | ((r & e[2]) << 8) |
@@ -206,23 +212,16 @@ void run_pca_row_block(const PcaRowArgs& a, int r0, int r1) {
           rc[rstride - 1] = 0u;
           continue;
         }
-        uint rw[DUALMAP_PCA_MAX_WINDOW];
-        if (w <= kPackedWindowMax) {
-          uint64_t e[6] = {0, 0, 0, 0, 0, 0};
-          for (int lr = 0; lr < w; ++lr) {
-            const uint64_t* b = sc.bits.data() + static_cast<size_t>(lrow + lr - half) * row_bits;
-            for (int k = 0; k < 6; ++k)
-              e[k] |= uint64_t(bits_at(b + (2 + k) * words, 64 + c - half, full)) << (8 * lr);
-          }
-          reach_packed(e, w, rw);
-        } else {
-          uint e[6][DUALMAP_PCA_MAX_WINDOW];
-          for (int lr = 0; lr < w; ++lr) {
-            const uint64_t* b = sc.bits.data() + static_cast<size_t>(lrow + lr - half) * row_bits;
-            for (int k = 0; k < 6; ++k) e[k][lr] = bits_at(b + (2 + k) * words, 64 + c - half, full);
-          }
-          gpu::pca_reach_from_edges(e, w, rw);
+        uint e[6][DUALMAP_PCA_MAX_WINDOW];
+        for (int lr = 0; lr < w; ++lr) {
+          const uint64_t* b = sc.bits.data() + static_cast<size_t>(lrow + lr - half) * row_bits;
+          for (int k = 0; k < 6; ++k) e[k][lr] = bits_at(b + (2 + k) * words, 64 + c - half, full);
         }
+        uint rw[DUALMAP_PCA_MAX_WINDOW];
+        if (w <= kPackedWindowMax)
+          reach_packed(e, w, rw);
+        else
+          gpu::pca_reach_from_edges(e, w, rw);
         uint32_t count = 0;
         for (int lr = 0; lr < w; ++lr) {
           rc[lr] = rw[lr];
