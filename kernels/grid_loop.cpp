@@ -3,7 +3,6 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
-
 namespace dualmap::detail {
 
 int rows_per_block(const Exec& exec, int rows, int cols) {

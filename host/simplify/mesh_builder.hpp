@@ -100,6 +100,10 @@ class MeshBuilder {
     if ((pb - pa).cross(pc - pa).dot(pa + pb + pc) > 0) std::swap(vb, vc);
     out_.seam_tri.insert(out_.seam_tri.end(), {va, vb, vc});
   }
+  /// Grid vertex g's position (metres), as its output copy reads; safe on any thread.
+  Eigen::Vector3d grid_at(size_t g) const {
+    return {grid_[3 * g], grid_[3 * g + 1], grid_[3 * g + 2]};
+  }
   PlanarMesh take() { return std::move(out_); }
 
  private:
@@ -107,10 +111,6 @@ class MeshBuilder {
   static constexpr double kMinHeight = 1e-8;  ///< metres
   Eigen::Vector3d at(uint32_t v) const {
     return {out_.xyz[3 * v], out_.xyz[3 * v + 1], out_.xyz[3 * v + 2]};
-  }
-  /// Grid vertex g's position, as at() reads its copy.
-  Eigen::Vector3d grid_at(size_t g) const {
-    return {grid_[3 * g], grid_[3 * g + 1], grid_[3 * g + 2]};
   }
   static std::vector<uint32_t>& index_buffer() {
     static thread_local std::vector<uint32_t> buffer;

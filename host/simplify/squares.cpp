@@ -151,9 +151,6 @@ PlanarMesh squares(const Mesh& mesh, const Segmentation& seg, const std::vector<
       }
     return false;
   };
-  auto grid_point = [&](size_t g) {
-    return Eigen::Vector3d(xyz[3 * g], xyz[3 * g + 1], xyz[3 * g + 2]);
-  };
   // Each fan's ring, centre and triangle fates, one task per fan (they only read); a ring has at
   // most 4 s vertices, so fan f's part of the shared arrays starts at 4 x the sides before it.
   std::vector<Fan> decided(fans.size());
@@ -185,7 +182,7 @@ PlanarMesh squares(const Mesh& mesh, const Segmentation& seg, const std::vector<
     Eigen::Vector3d centre;
     if (q.s % 2 == 0) {
       fan.centre_vertex = vid(q.r + q.s / 2, q.c + q.s / 2);
-      centre = grid_point(fan.centre_vertex);
+      centre = out.grid_at(fan.centre_vertex);
     } else {  // the middle of the central cell: the mean of its corners (on the plane too)
       const int r0 = q.r + q.s / 2, c0 = q.c + q.s / 2;
       Eigen::Vector3f mean = Eigen::Vector3f::Zero();
@@ -197,7 +194,8 @@ PlanarMesh squares(const Mesh& mesh, const Segmentation& seg, const std::vector<
     const Eigen::Vector3d& n = seg.planes[q.segment - 1].n;
     for (size_t i = 0; i < m; ++i)
       fates[fan.ring_begin + i] =
-          MeshBuilder::triangle_fate(centre, grid_point(ring[i]), grid_point(ring[(i + 1) % m]), n);
+          MeshBuilder::triangle_fate(centre, out.grid_at(ring[i]), out.grid_at(ring[(i + 1) % m]),
+                                     n);
   });
   for (size_t f = 0; f < fans.size(); ++f) {
     const Square& q = fans[f];

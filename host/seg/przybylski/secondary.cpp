@@ -213,13 +213,12 @@ void secondary_segmentation(const Exec& exec, const Scan& scan, const Mesh& mesh
             [](const Piece& a, const Piece& b) { return a.seed < b.seed; });
   std::vector<Plane> out_planes;
   std::vector<uint32_t> out_parent;
-  const std::vector<Piece>& kept = pieces;
   for (const Piece& piece : pieces) {
     out_planes.push_back(planes[piece.parent - 1]);
     out_parent.push_back(static_cast<uint32_t>(piece.parent - 1));
   }
-  parallel_for_tasks(exec, kept.size(), [&](size_t j) {
-    for (uint32_t q = kept[j].begin; q < kept[j].end; ++q)
+  parallel_for_tasks(exec, pieces.size(), [&](size_t j) {
+    for (uint32_t q = pieces[j].begin; q < pieces[j].end; ++q)
       out[piece_points[q]] = static_cast<int32_t>(j) + 1;
   });
   // Pieces too small to keep are often speckle where two nearly coplanar planes of one surface

@@ -69,11 +69,4 @@ inline void group_by_label(const Exec& exec, const int32_t* label, size_t n, int
   });
 }
 
-/// Groups the points with label 1..count (others are left out).
-inline SegmentPoints group_by_label(const std::vector<int32_t>& label, int count) {
-  SegmentPoints g;
-  group_by_label(Exec{Backend::Serial, 1}, label.data(), label.size(), count, g);
-  return g;
-}
-
 }  // namespace dualmap::przybylski
