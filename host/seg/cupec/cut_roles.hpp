@@ -29,6 +29,11 @@ struct CutRoles {
     const uint8_t c = s.role_cache[v];
     return c != State::kNoCachedRole ? static_cast<CutRole>(c & 3) : compute_role(v);
   }
+  /// role(v) | side(v) << 2 (role_cache's encoding), in one load where cached.
+  uint8_t code(int v) const {
+    const uint8_t c = s.role_cache[v];
+    return c != State::kNoCachedRole ? c : static_cast<uint8_t>(compute_role(v) | (compute_side(v) ? 4 : 0));
+  }
   /// Which side of the separation plane vertex v lies on.
   bool side(int v) const {
     const uint8_t c = s.role_cache[v];

@@ -167,8 +167,28 @@ void init_state(State& s, const Exec& exec, const Scan& scan, const Mesh& mesh,
   s.dist.resize(s.n);
   s.parent.resize(s.n);
   s.reach.resize(s.n);
-  s.tri_dist.resize(2 * s.n);
-  s.tri_parent.resize(2 * s.n);
+  s.tri_reach.resize(2 * s.n);
+  // Wedge k of (r, c) is the triangle upper(r,c), lower(r,c), upper(r,c-1), lower(r-1,c-1),
+  // upper(r-1,c-1), lower(r-1,c) for k = 0..5 (wave_cut.cpp); its cell must lie inside the
+  // grid (rows - 1 x cols - 1 cells).
+  s.wedges.resize(s.n);
+  const uint8_t* tri = s.tri;
+  detail::for_each_row_block(exec, rows, cols, [&](int r0, int r1) {
+    constexpr int kCell[6][2] = {{0, 0}, {0, 0}, {0, -1}, {-1, -1}, {-1, -1}, {-1, 0}};
+    constexpr uint8_t kFlag[6] = {kTriUpper, kTriLower, kTriUpper, kTriLower, kTriUpper, kTriLower};
+    for (int r = r0; r < r1; ++r)
+      for (int c = 0; c < cols; ++c) {
+        uint8_t m = 0;
+        for (int k = 0; k < 6; ++k) {
+          const int rr = r + kCell[k][0], cc = c + kCell[k][1];
+          if (rr < 0 || cc < 0 || rr >= rows - 1 || cc >= cols - 1) continue;
+          if (tri[rr * cols + cc] & kFlag[k]) m |= static_cast<uint8_t>(1u << k);
+        }
+        if (c == 0) m |= State::kFirstColumn;
+        if (c >= cols - 2) m |= State::kLastCellColumn;
+        s.wedges[static_cast<size_t>(r) * cols + c] = m;
+      }
+  });
   // Scratch every stage returns to its rest state (all 0 or empty, role_cache and region_cache 0xFF) before it
   // returns: filled only when the size changes or the last segmentation did not finish.
   if (!s.scratch_at_rest || s.cut_mask.size() != s.n) {

@@ -136,7 +136,16 @@ struct State {
   StampSet visited, queued_seg;
   /// G of the ExpandSegment step running (Alg. 2 line 5); empty between steps (at rest).
   FlagSet in_g;
-  StampMap<int32_t> comp, dist, parent, tri_dist, tri_parent;
+  StampMap<int32_t> comp, dist, parent;
+  /// cut_component's wave (0-1 BFS over triangles t = 2 * cell + lower): distance and parent
+  /// of each triangle reached, in one entry (one load per lookup).
+  struct TriReach { int32_t dist, parent; };
+  StampMap<TriReach> tri_reach;
+  /// Per vertex v = (r, c): bit k (k < 6) = wedge k of v (the triangle between neighbour
+  /// directions k and k+1, kNeighbourOffsets order) is a triangle of the mesh (its cell inside
+  /// the grid and its flag set in tri); bit 6 = c is 0, bit 7 = c >= cols - 2. Fixed per scan.
+  std::vector<uint8_t> wedges;
+  static constexpr uint8_t kFirstColumn = 1u << 6, kLastCellColumn = 1u << 7;
   StampMap<int32_t> link_head, link_tail;  ///< ExpandSegment: per segment id, its F-vertex list
   std::vector<int32_t> link_v, link_next;  ///< the lists' entries: vertex, next entry (-1 ends)
   std::vector<uint8_t> cut_mask;  ///< per vertex: bit k = edge (v, v + delta[k]) is cut, k < 3

@@ -25,14 +25,12 @@ struct Cut : CutRoles {
     const CutRole ra = role(a), rb = role(b);
     return !(ra == rb && (ra == kF || ra == kF2));
   }
-  /// Triangle id of wedge k at v, -1 when outside the grid or not a valid mesh triangle.
+  /// Triangle id of wedge k (0..5) at v, -1 when outside the grid or not a valid mesh
+  /// triangle (s.wedges holds both tests per vertex).
   int wedge(int v, int k) const {
-    k = ((k % 6) + 6) % 6;
-    const int r = v / s.cols + kWedgeCell[k][0], c = v % s.cols + kWedgeCell[k][1];
-    if (r < 0 || c < 0 || r >= s.rows - 1 || c >= s.cols - 1) return -1;
-    const int cell = r * s.cols + c;
-    const uint8_t flag = kWedgeLower[k] ? kTriLower : kTriUpper;
-    return (s.tri[cell] & flag) ? 2 * cell + kWedgeLower[k] : -1;
+    if (!(s.wedges[v] >> k & 1)) return -1;
+    const int cell = v + kWedgeCell[k][0] * s.cols + kWedgeCell[k][1];
+    return 2 * cell + kWedgeLower[k];
   }
   void corners(int t, int out[3]) const {
     const int cell = t >> 1;
@@ -61,32 +59,26 @@ struct Cut : CutRoles {
     const uint8_t m = s.region_cache[v];
     return m != State::kNoCachedRegion ? (m >> k & 1) != 0 : region_wedge_computed(v, k);
   }
-  /// Fills s.region_cache for `vertices` (needs their roles cached: in_region reads them).
-  /// The same bits as region_wedge_computed(v, k) for k = 0..5, with v's row and column
-  /// found once and each wedge's corners taken as v, v + delta[k], v + delta[k+1] (wedge k
-  /// lies between neighbour directions k and k+1; a wedge whose cell is inside the grid has
-  /// all three corners inside it), v's own role read once.
-  void cache_regions(const std::vector<int32_t>& vertices) const {
-    const int C = s.cols, last_row = s.rows - 1, last_col = s.cols - 1;
-    for (int32_t v : vertices) {
-      uint8_t m = 0;
-      const CutRole rv = role(v);
-      if (rv != kOther) {
-        const int r = v / C, c = v - r * C;
-        for (int k = 0; k < 6; ++k) {
-          const int rr = r + kWedgeCell[k][0], cc = c + kWedgeCell[k][1];
-          if (rr < 0 || cc < 0 || rr >= last_row || cc >= last_col) continue;
-          if (!(s.tri[rr * C + cc] & (kWedgeLower[k] ? kTriLower : kTriUpper))) continue;
-          const CutRole ra = role(v + s.delta[k]), rb = role(v + s.delta[k == 5 ? 0 : k + 1]);
-          if (ra == kOther || rb == kOther) continue;
-          if (rv == kGi || ra == kGi || rb == kGi) m |= static_cast<uint8_t>(1u << k);
-        }
+  /// Fills s.region_cache for G_i's vertices and their neighbours, which must be in `touched`
+  /// with their roles cached and their region_cache at 0. Every triangle of H has a corner in
+  /// G_i: for each vertex g of G_i and each wedge k of g that is a mesh triangle, the triangle
+  /// (g, a = g + delta[k], b = g + delta[k+1]) is in H when neither a nor b is kOther, and it
+  /// is wedge k of g, wedge k+2 of a and wedge k+4 of b (mod 6: the six directions go round a
+  /// hexagon, delta[k+1] - delta[k] = delta[k+2]). So each bit is the one region_wedge_computed
+  /// gives, found from G_i alone. (A corner outside `touched` keeps kNoCachedRegion: OR-ing
+  /// bits into 0xFF leaves it, and region_wedge computes it; a mesh triangle's corners with
+  /// normals are mesh neighbours of each other, so it does not happen.)
+  void cache_regions(const std::vector<int32_t>& gi) const {
+    static constexpr uint8_t kBit[10] = {1, 2, 4, 8, 16, 32, 1, 2, 4, 8};  // 1 << (k mod 6)
+    for (int32_t g : gi)
+      for (unsigned m = s.wedges[g] & 63u; m != 0; m &= m - 1) {
+        const int k = __builtin_ctz(m);
+        const int a = g + s.delta[k], b = g + s.delta[k == 5 ? 0 : k + 1];
+        if (role(a) == kOther || role(b) == kOther) continue;
+        s.region_cache[g] |= kBit[k];
+        s.region_cache[a] |= kBit[k + 2];
+        s.region_cache[b] |= kBit[k + 4];
       }
-      s.region_cache[v] = m;
-    }
-  }
-  void uncache_regions(const std::vector<int32_t>& vertices) const {
-    for (int32_t v : vertices) s.region_cache[v] = State::kNoCachedRegion;
   }
   /// Edges of triangle t with the triangle across each (-1 outside the grid).
   void edges(int t, int a[3], int b[3], int across[3]) const {
@@ -158,51 +150,61 @@ CutKind cut_component(State& s, int32_t f, int32_t fp, int32_t ci, const std::ve
   // Each cycle edge is classed F-F (on F's side of B), F''-F'' (F'''s side) or open; an open
   // run between an F-F arc and an F''-F'' arc is one of the report's "boundary segments which
   // connect F and F''" (the red and blue lines of Fig. 1(c)).
-  std::vector<int32_t>& cycle = s.cycle;  // half-edges v * 6 + k, cycle after cycle
+  std::vector<int32_t>& cycle = s.cycle;  // half-edges v * 8 + k, cycle after cycle
   std::vector<int32_t>& runs = s.runs;    // connecting runs: (start, length) into cycle
   cycle.clear();
   runs.clear();
   std::vector<int32_t>& touched = s.cut_touched;  // min_cut_component uses the list_* scratch
   touched.clear();
   s.visited.clear();
+  // G_i and its neighbours, in this order (the boundary cycles are found in it), each with
+  // its role and side cached as it is listed (read many times below, looked up once each:
+  // s.seg, s.in_g and s.comp stay fixed until the vertices are moved at the end; a vertex of
+  // G_i is kGi) and its region mask zeroed for cache_regions.
   for (int32_t g : gi) {
-    auto consider = [&](int v) {
-      if (!s.visited.add(v)) return;
-      touched.push_back(v);
-    };
-    consider(g);
-    s.for_each_neighbour(g, [&](int u, int) { consider(u); });
+    if (s.visited.add(g)) {
+      touched.push_back(g);
+      s.role_cache[g] = static_cast<uint8_t>(kGi | (cut.compute_side(g) ? 4 : 0));
+      s.region_cache[g] = 0;
+    }
+    s.for_each_neighbour(g, [&](int u, int) {
+      if (!s.visited.add(u)) return;
+      touched.push_back(u);
+      s.role_cache[u] = static_cast<uint8_t>(cut.compute_role(u) | (cut.compute_side(u) ? 4 : 0));
+      s.region_cache[u] = 0;
+    });
   }
-  // Roles and sides of G_i and its neighbours, read many times below, looked up once each
-  // (s.seg, s.in_g and s.comp stay fixed until the vertices are moved at the end).
-  cut.cache(touched);
-  // Likewise which of their six wedges are triangles of H (the boundary trace and the growth
-  // below test each several times; every vertex they test is in `touched`).
-  cut.cache_regions(touched);
+  // Which of their six wedges are triangles of H (the boundary trace and the growth below
+  // test each several times; every vertex they test is in `touched`).
+  cut.cache_regions(gi);
   struct Uncache {
-    const Cut& cut;
+    State& s;
     const std::vector<int32_t>& v;
     ~Uncache() {
-      cut.uncache(v);
-      cut.uncache_regions(v);
+      for (int32_t x : v) s.role_cache[x] = State::kNoCachedRole, s.region_cache[x] = State::kNoCachedRegion;
     }
-  } uncache{cut, touched};
-  auto edge_class = [&](int v, int k) {  // 0 open, 1 F-F, 2 F''-F''
-    const CutRole a = cut.role(v), b = cut.role(v + s.delta[k]);
+  } uncache{s, touched};
+  auto edge_class = [&](int he) {  // of half-edge he = v * 8 + k: 0 open, 1 F-F, 2 F''-F''
+    const int v = he >> 3;
+    const CutRole a = cut.role(v), b = cut.role(v + s.delta[he & 7]);
     if (a == b && a == kF) return 1;
     if (a == b && a == kF2) return 2;
     return 0;
   };
   const size_t step_limit = 6 * touched.size() + 6;
   for (int32_t v0 : touched) {
-    for (int k0 = 0; k0 < 6; ++k0) {
+    // Boundary half-edges (v0, k0): H on wedge k0, not on wedge k0 - 1 (mod 6), lowest k0
+    // first (region_cache[v0] is a 6-bit mask: v0 is in touched).
+    const unsigned region = s.region_cache[v0];
+    for (unsigned starts = region & ~((region << 1 | region >> 5) & 63u); starts != 0;
+         starts &= starts - 1) {
+      const int k0 = __builtin_ctz(starts);
       if (s.he_seen[v0] >> k0 & 1) continue;
-      if (!cut.region_wedge(v0, k0) || cut.region_wedge(v0, k0 - 1)) continue;
       const size_t start = cycle.size();
       int v = v0, k = k0;
       for (size_t steps = 0; steps < step_limit; ++steps) {
         s.he_seen[v] |= static_cast<uint8_t>(1u << k);
-        cycle.push_back(v * 6 + k);
+        cycle.push_back(v * 8 + k);
         const int w = v + s.delta[k];
         int j = (k + 2) % 6;
         for (int turn = 0; turn < 6 && cut.region_wedge(w, j - 1); ++turn) j = (j + 5) % 6;
@@ -214,14 +216,14 @@ CutKind cut_component(State& s, int32_t f, int32_t fp, int32_t ci, const std::ve
       const size_t m = cycle.size() - start;
       size_t first_closed = m;
       for (size_t i = 0; i < m && first_closed == m; ++i)
-        if (edge_class(cycle[start + i] / 6, cycle[start + i] % 6) != 0) first_closed = i;
+        if (edge_class(cycle[start + i]) != 0) first_closed = i;
       if (first_closed == m) continue;  // no F or F'' arc on this cycle
-      int prev_class = edge_class(cycle[start + first_closed] / 6, cycle[start + first_closed] % 6);
+      int prev_class = edge_class(cycle[start + first_closed]);
       size_t run_begin = 0, run_len = 0;
       for (size_t i = 1; i <= m; ++i) {
         const size_t idx = (first_closed + i) % m;
         const int he = cycle[start + idx];
-        const int cls = edge_class(he / 6, he % 6);
+        const int cls = edge_class(he);
         if (cls == 0) {
           if (run_len++ == 0) run_begin = idx;
           continue;
@@ -271,47 +273,61 @@ CutKind cut_component(State& s, int32_t f, int32_t fp, int32_t ci, const std::ve
     // edge's ends and 1 otherwise. Entering from the first segment and leaving through the
     // second cut those boundary edges too. The cheapest path is the cut E'.
     kind = CutKind::Wave;
-    s.tri_dist.clear();
-    s.tri_parent.clear();
+    StampMap<State::TriReach>& reach = s.tri_reach;  // distance and parent per triangle
+    reach.clear();
+    constexpr State::TriReach kUnreached{INT_MAX, -1};
     std::vector<int32_t>& cur = s.bucket_now;   // triangles at distance d
     std::vector<int32_t>& nxt = s.bucket_next;  // triangles at distance d + 1
     cur.clear();
     nxt.clear();
     const int32_t src_at = runs[0], src_len = runs[1], dst_at = runs[2], dst_len = runs[3];
     for (int32_t i = 0; i < src_len; ++i) {
-      const int he = cycle[src_at + i], v = he / 6, k = he % 6;
+      const int he = cycle[src_at + i], v = he >> 3, k = he & 7;
       const int t = cut.wedge(v, k);
       const int c = cut.cost(v, v + s.delta[k]);
-      if (s.tri_dist.get(t, INT_MAX) <= c) continue;
-      s.tri_dist.set(t, c);
-      s.tri_parent.set(t, -1 - he);  // entered from outside through boundary half-edge he
+      if (reach.get(t, kUnreached).dist <= c) continue;
+      reach.set(t, {c, -1 - he});  // entered from outside through boundary half-edge he
       (c == 0 ? cur : nxt).push_back(t);
     }
-    // The corner of the triangle across edge e of triangle t (Cut::edges' order) that is not
-    // on the edge, as an offset from t's cell: upper (r,c) -> lower(r-1,c) at (r-1,c),
-    // lower(r,c+1) at (r+1,c+2), lower(r,c) at (r+1,c); lower (r,c) -> upper(r,c-1) at
-    // (r,c-1), upper(r+1,c) at (r+2,c+1), upper(r,c) at (r,c+1).
-    const int third_corner[2][3] = {{-s.cols, s.cols + 2, s.cols}, {-1, 2 * s.cols + 1, 1}};
+    // Across each edge e of triangle t (Cut::edges' order, without its divisions): the edge's
+    // ends a[e], b[e], the triangle across and its corner not on the edge. Upper (r,c):
+    // lower(r-1,c) with corner (r-1,c), lower(r,c+1) with (r+1,c+2), lower(r,c) with (r+1,c);
+    // lower (r,c): upper(r,c-1) with (r,c-1), upper(r+1,c) with (r+2,c+1), upper(r,c) with
+    // (r,c+1). The first two are outside the grid in row 0 / the last cell column (upper),
+    // column 0 / the last cell row (lower); the third always exists.
+    const int C = s.cols, last_row_cells = (s.rows - 2) * s.cols;
+    const int end_a[2][3] = {{0, 1, 0}, {0, C, 0}}, end_b[2][3] = {{1, C + 1, C + 1}, {C, C + 1, C + 1}};
+    const int third_corner[2][3] = {{-C, C + 2, C}, {-1, 2 * C + 1, 1}};
     int32_t d = 0;
     while (!cur.empty() || !nxt.empty()) {
       for (size_t h = 0; h < cur.size(); ++h) {
         const int t = cur[h];
-        if (s.tri_dist.get(t, INT_MAX) != d) continue;  // stale entry
-        int a[3], b[3], across[3];
-        cut.edges(t, a, b, across);
-        const int* third = third_corner[t & 1];
+        if (reach.get(t, kUnreached).dist != d) continue;  // stale entry
+        const int cell = t >> 1, lower = t & 1;
+        int across[3];
+        if (!lower) {
+          across[0] = cell >= C ? 2 * (cell - C) + 1 : -1;
+          across[1] = (s.wedges[cell] & State::kLastCellColumn) ? -1 : 2 * (cell + 1) + 1;
+          across[2] = t + 1;
+        } else {
+          across[0] = (s.wedges[cell] & State::kFirstColumn) ? -1 : 2 * (cell - 1);
+          across[1] = cell < last_row_cells ? 2 * (cell + C) : -1;
+          across[2] = t - 1;
+        }
         for (int e = 0; e < 3; ++e) {
           // in_region(across[e]) from the corners: the triangle across edge e has the edge's
-          // ends a[e], b[e] and the corner (t >> 1) + third[e] (a valid id keeps it inside).
+          // ends and the third corner (a valid id keeps it inside the grid). Then crossable
+          // (not an edge inside F or inside F'') and the cost of crossing it.
           if (across[e] < 0) continue;
-          const CutRole ra = cut.role(a[e]), rb = cut.role(b[e]), rc = cut.role((t >> 1) + third[e]);
-          if (ra == kOther || rb == kOther || rc == kOther || !(ra == kGi || rb == kGi || rc == kGi))
-            continue;
-          if (!cut.crossable(a[e], b[e])) continue;
-          const int nd = d + cut.cost(a[e], b[e]);
-          if (s.tri_dist.get(across[e], INT_MAX) <= nd) continue;
-          s.tri_dist.set(across[e], nd);
-          s.tri_parent.set(across[e], t);
+          const unsigned ca = cut.code(cell + end_a[lower][e]), cb = cut.code(cell + end_b[lower][e]),
+                         cc = cut.code(cell + third_corner[lower][e]);
+          const unsigned ra = ca & 3u, rb = cb & 3u;
+          const unsigned roles = 1u << ra | 1u << rb | 1u << (cc & 3u);
+          if ((roles & (1u << kOther)) || !(roles & (1u << kGi))) continue;
+          if (ra == rb && (ra == kF || ra == kF2)) continue;
+          const int nd = d + ((ca ^ cb) & 4u ? 0 : 1);  // cost: 0 when the sides differ
+          if (reach.get(across[e], kUnreached).dist <= nd) continue;
+          reach.set(across[e], {nd, t});
           (nd == d ? cur : nxt).push_back(across[e]);
         }
       }
@@ -321,22 +337,22 @@ CutKind cut_component(State& s, int32_t f, int32_t fp, int32_t ci, const std::ve
     }
     int best = INT_MAX, best_he = -1;
     for (int32_t i = 0; i < dst_len; ++i) {
-      const int he = cycle[dst_at + i], v = he / 6, k = he % 6;
+      const int he = cycle[dst_at + i], v = he >> 3, k = he & 7;
       const int t = cut.wedge(v, k);
-      if (!s.tri_dist.has(t)) continue;
-      const int total = s.tri_dist.get(t, 0) + cut.cost(v, v + s.delta[k]);
+      if (!reach.has(t)) continue;
+      const int total = reach.get(t, kUnreached).dist + cut.cost(v, v + s.delta[k]);
       if (total < best) best = total, best_he = he;
     }
     if (best_he < 0) {
       kind = CutKind::SeparationSide;  // the segments are not joined through H
     } else {
-      mark_cut(best_he / 6, best_he / 6 + s.delta[best_he % 6]);
-      int t = cut.wedge(best_he / 6, best_he % 6);
+      mark_cut(best_he >> 3, (best_he >> 3) + s.delta[best_he & 7]);
+      int t = cut.wedge(best_he >> 3, best_he & 7);
       for (;;) {
-        const int p = s.tri_parent.get(t, -1);
+        const int p = reach.get(t, kUnreached).parent;
         if (p < 0) {
           const int he = -1 - p;
-          mark_cut(he / 6, he / 6 + s.delta[he % 6]);
+          mark_cut(he >> 3, (he >> 3) + s.delta[he & 7]);
           break;
         }
         // The edge shared by t and its parent p.
@@ -390,8 +406,6 @@ CutKind cut_component(State& s, int32_t f, int32_t fp, int32_t ci, const std::ve
     return CutKind::MinCut;
   }
   // Alg. 2 line 20: these leave F' for F; the rest of G_i stays in F'.
-  cut.uncache(touched);
-  cut.uncache_regions(touched);
   for (int32_t v : q) s.seg[v] = f;
   moved.insert(moved.end(), q.begin(), q.end());
   return kind;
