@@ -16,20 +16,22 @@ int32_t find_root(std::vector<int32_t>& uf, int32_t a) {
 
 }  // namespace
 
-int connect_components(State& s, int32_t fp, const std::vector<int32_t>& g) {
+int connect_components(State& s, int32_t fp, const std::vector<int32_t>& g, bool seeds_known) {
   auto in_f2 = [&](int u) { return s.seg[u] == fp && !s.in_g.contains(u); };
   // Seeds: the vertices of F'' adjacent to G. Every split of F' \ G happens along G, so each
   // component of F'' created by removing G contains a seed.
   std::vector<int32_t>& seeds = s.list_d;
-  seeds.clear();
-  s.comp.clear();  // comp: vertex -> index of the seed whose wave reached it first
-  for (int32_t v : g)
-    s.for_each_neighbour(v, [&](int u, int) {
-      if (in_f2(u) && !s.comp.has(u)) {
-        s.comp.set(u, static_cast<int32_t>(seeds.size()));
-        seeds.push_back(u);
-      }
-    });
+  if (!seeds_known) {
+    seeds.clear();
+    s.comp.clear();  // comp: vertex -> index of the seed whose wave reached it first
+    for (int32_t v : g)
+      s.for_each_neighbour(v, [&](int u, int) {
+        if (in_f2(u) && !s.comp.has(u)) {
+          s.comp.set(u, static_cast<int32_t>(seeds.size()));
+          seeds.push_back(u);
+        }
+      });
+  }
   if (seeds.size() <= 1) return static_cast<int>(seeds.size());
 
   // Alg. 3 line 2: components of F''. One breadth-first wave from all seeds at once over F'';

@@ -71,6 +71,13 @@ ExpandStats expand_segment(State& s, int32_t f, const std::vector<int32_t>& fron
     // plane) is kept whole: there the report's G moves entirely to F (line 19 with no F''),
     // at any depth. Tests: CupecSim.BoundedG... (labels of the unbounded G on the simulator's
     // scenes) and every quality test; docs/cupec.md has the figures.
+    // The F' neighbours of G's vertices that fail (2) are the vertices of F'' next to G:
+    // Connect's seeds (line 7), listed here in the order Connect's own scan of G finds them
+    // (G's vertices in order, directions lowest first; a vertex that fails (2) never joins G,
+    // F's plane being fixed), s.comp holding their index; s.comp also spares testing them again.
+    std::vector<int32_t>& seeds = s.list_d;
+    seeds.clear();
+    s.comp.clear();
     const int depth_limit = s.params.expand_depth;
     size_t layer_end = g.size(), near_end = g.size();
     int depth = 1;
@@ -83,8 +90,15 @@ ExpandStats expand_segment(State& s, int32_t f, const std::vector<int32_t>& fron
       bool touches_f2 = false;
       s.for_each_neighbour(g[h], [&](int u, int) {
         if (s.seg[u] != fp || s.in_g.contains(u)) return;
-        if (s.criterion2(pf, u)) s.in_g.insert(u), g.push_back(u);
-        else touches_f2 = true;  // u fails (2) from every neighbour: u is in F''
+        if (s.comp.has(u)) {
+          touches_f2 = true;  // failed (2) before
+        } else if (s.criterion2(pf, u)) {
+          s.in_g.insert(u), g.push_back(u);
+        } else {  // u fails (2) from every neighbour: u is in F''
+          touches_f2 = true;
+          s.comp.set(u, static_cast<int32_t>(seeds.size()));
+          seeds.push_back(u);
+        }
       });
       bounded = depth_limit > 0 && depth > depth_limit && touches_f2;
     }
@@ -95,7 +109,8 @@ ExpandStats expand_segment(State& s, int32_t f, const std::vector<int32_t>& fron
     if (g.empty()) continue;
     ++st.grown;
     // Lines 6-7: F'' = F' \ G, made connected by Connect (its paths leave G).
-    if (connect_components(s, fp, g) > 1) ++st.connected;
+    // (A bounded G has more of F'' next to it, its far layers: Connect finds its seeds itself.)
+    if (connect_components(s, fp, g, !bounded) > 1) ++st.connected;
     size_t kept = 0;
     for (int32_t v : g)
       if (s.in_g.contains(v)) g[kept++] = v;
@@ -112,20 +127,31 @@ ExpandStats expand_segment(State& s, int32_t f, const std::vector<int32_t>& fron
     }
     // Line 9: the connected components G_i of G (s.comp: vertex -> i; comp_verts holds them
     // one after another, component i at comp_start[i] .. comp_start[i+1]).
+    // With each G_i, whether it is next to F and next to F'' (line 13's N), in the same pass:
+    // a neighbour outside G keeps its segment while the earlier G_i are moved below.
     s.comp.clear();
     comp_verts.clear();
     std::vector<int32_t>& start = s.comp_start;
+    std::vector<uint8_t>& next_to = s.comp_next_to;  // bit 0: next to F, bit 1: next to F''
     start.clear();
+    next_to.clear();
     for (int32_t v0 : g) {
       if (s.comp.has(v0)) continue;
       const int32_t ci = static_cast<int32_t>(start.size());
       start.push_back(static_cast<int32_t>(comp_verts.size()));
       s.comp.set(v0, ci);
       comp_verts.push_back(v0);
+      unsigned flags = 0;
       for (size_t h = start.back(); h < comp_verts.size(); ++h)
         s.for_each_neighbour(comp_verts[h], [&](int u, int) {
-          if (s.in_g.contains(u) && !s.comp.has(u)) s.comp.set(u, ci), comp_verts.push_back(u);
+          if (s.in_g.contains(u)) {
+            if (!s.comp.has(u)) s.comp.set(u, ci), comp_verts.push_back(u);
+            return;
+          }
+          const int32_t su = s.seg[u];
+          flags |= (su == f ? 1u : 0u) | (su == fp ? 2u : 0u);
         });
+      next_to.push_back(static_cast<uint8_t>(flags));
     }
     start.push_back(static_cast<int32_t>(comp_verts.size()));
     // Lines 10-18 with 19: for every G_i, its boundary B and the points N next to it outside G
@@ -135,12 +161,7 @@ ExpandStats expand_segment(State& s, int32_t f, const std::vector<int32_t>& fron
     std::vector<int32_t>& moved = s.moved;
     moved.clear();
     for (int32_t ci = 0; ci + 1 < static_cast<int32_t>(start.size()); ++ci) {
-      bool next_to_f = false, next_to_f2 = false;
-      for (int32_t h = start[ci]; h < start[ci + 1]; ++h)
-        s.for_each_neighbour(comp_verts[h], [&](int u, int) {
-          next_to_f |= s.seg[u] == f;
-          next_to_f2 |= s.seg[u] == fp && !s.in_g.contains(u);
-        });
+      const bool next_to_f = next_to[ci] & 1, next_to_f2 = next_to[ci] & 2;
       if (!next_to_f) continue;
       if (!next_to_f2) {
         for (int32_t h = start[ci]; h < start[ci + 1]; ++h) {

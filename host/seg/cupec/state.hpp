@@ -133,6 +133,7 @@ struct State {
   StampMap<Reach> reach;
   std::vector<int32_t> seg_queue, comp_start, cycle, runs, moved, bucket_now, bucket_next,
       frontier, comp_one;
+  std::vector<uint8_t> comp_next_to;  ///< ExpandSegment: per G_i, bit 0 next to F, bit 1 next to F''
   StampSet visited, queued_seg;
   /// G of the ExpandSegment step running (Alg. 2 line 5); empty between steps (at rest).
   FlagSet in_g;
