@@ -24,10 +24,13 @@ struct VertexRow {
 };
 
 /// Triangle weights of one cell row, arrays of n floats at f + k * n; index j = c + 1 holds
-/// cell c, index 0 a zero cell (so the vertex loop reads cell c - 1 without a branch).
+/// cell c, index 0 a zero cell (so the vertex loop reads cell c - 1 without a branch). The
+/// last four fields, indexed by vertex column c, hold the "above" part of
+/// gpu::triangle_six_sum for vertex c of the next vertex row: lower(c) + (upper + lower)(c - 1).
 enum CellField {
-  kTux, kTuy, kTuz, kUux, kUuy, kUuz, kCu,  // upper triangle: t, unit, count
-  kTlx, kTly, kTlz, kUlx, kUly, kUlz, kCl,  // lower triangle
+  kTux, kTuy, kTuz, kAu,  // upper triangle: t, area (gpu::TriangleWeight)
+  kTlx, kTly, kTlz, kAl,  // lower triangle
+  kZx, kZy, kZz, kZa,     // the above part, per vertex column
   kCellFields
 };
 struct CellRow {
@@ -58,7 +61,7 @@ struct Scratch {
 
   void prepare(int cols) {
     const size_t n = row_field_stride(cols);
-    const size_t need = (3 * kVertexFields + 2 * kCellFields + 4 + 7) * n + 16;
+    const size_t need = (3 * kVertexFields + 2 * kCellFields + 4 + 4) * n + 16;
     if (f.size() < need) f.resize(need);
     if (b.size() < 2 * n) b.resize(2 * n);
     float* p = f.data();
@@ -73,7 +76,7 @@ struct Scratch {
       p += kCellFields * n;
     }
     out = p;  // 4 rows: nx, ny, nz, planarity of one vertex row before interleaving
-    acc = p + 4 * n;  // 7 rows: the Triangle sums of one vertex row
+    acc = p + 4 * n;  // 4 rows: the Triangle sums of one vertex row
     tri_local = b.data();
     tri_zero = b.data() + n;
     std::memset(tri_zero, 0, n);
@@ -119,8 +122,8 @@ inline bool flag_set(gpu::uint flags, int bit) {
 }
 
 /// Turns the cross products t (fields first..first+2 of cr) of the triangles with flag bit
-/// kBit of cells [c0, c1) of one cell row into their triangle_weight, in place: t or 0, unit t / |t| or 0, count
-/// 1 or 0 (fields first+3..first+6). One triangle at a time keeps the loop at 8 streams.
+/// kBit of cells [c0, c1) of one cell row into their triangle_weight, in place: t or 0, and
+/// |t| or 0 (field first+3). One triangle at a time keeps the loop at 5 streams.
 template <int kBit>
 [[gnu::always_inline]] inline void weights_in_place(const uint8_t* __restrict tri_row, size_t c0,
                                                     size_t c1, CellRow cr, size_t first) {
@@ -128,25 +131,18 @@ template <int kBit>
   float* __restrict tx = cr.f + (first + 0) * n + 1;  // index c + 1 holds cell c
   float* __restrict ty = cr.f + (first + 1) * n + 1;
   float* __restrict tz = cr.f + (first + 2) * n + 1;
-  float* __restrict ux = cr.f + (first + 3) * n + 1;
-  float* __restrict uy = cr.f + (first + 4) * n + 1;
-  float* __restrict uz = cr.f + (first + 5) * n + 1;
-  float* __restrict cnt = cr.f + (first + 6) * n + 1;
-#pragma GCC ivdep  // the seven fields are disjoint
+  float* __restrict area = cr.f + (first + 3) * n + 1;
+#pragma GCC ivdep  // the four fields are disjoint
   for (size_t c = c0; c < c1; ++c) {
     // gpu::triangle_weight spelled per component (the same operations; GCC if-converts
     // float selects, not the struct selects of the element function).
     const vec3 t = {tx[c], ty[c], tz[c]};
     const float len = gpu::length(t);
     const bool ok = flag_set(tri_row[c], kBit) & (len > 0.0f);
-    const float inv = 1.0f / len;
     tx[c] = ok ? t.x : 0.0f;
     ty[c] = ok ? t.y : 0.0f;
     tz[c] = ok ? t.z : 0.0f;
-    ux[c] = ok ? t.x * inv : 0.0f;
-    uy[c] = ok ? t.y * inv : 0.0f;
-    uz[c] = ok ? t.z * inv : 0.0f;
-    cnt[c] = ok ? 1.0f : 0.0f;
+    area[c] = ok ? len : 0.0f;
   }
 }
 
@@ -203,7 +199,20 @@ template <bool kFlags, bool kWeights>
 [[gnu::always_inline]] inline void finish_cell_row(size_t last, uint8_t* tri_row, CellRow cr) {
   if constexpr (kFlags) tri_row[last] = 0;
   if constexpr (kWeights)
-    for (size_t k = 0; k < kCellFields; ++k) cr.f[k * cr.n + 1 + last] = 0.0f;
+    for (size_t k = kTux; k < kZx; ++k) cr.f[k * cr.n + 1 + last] = 0.0f;
+}
+
+/// The above parts (fields kZx..kZa) of vertex columns [c0, c1) from the weights of cell row
+/// cr: gpu::triangle_six_sum's w3 + (w4 + w5) for the vertex row below it.
+[[gnu::always_inline]] inline void above_parts(CellRow cr, size_t c0, size_t c1) {
+  const size_t n = cr.n;
+  for (size_t f = 0; f < 4; ++f) {
+    const float* __restrict u = cr.f + (kTux + f) * n;  // index c: cell c - 1; c + 1: cell c
+    const float* __restrict l = cr.f + (kTlx + f) * n;
+    float* __restrict z = cr.f + (kZx + f) * n;
+#pragma GCC ivdep  // z is its own field
+    for (size_t c = c0; c < c1; ++c) z[c] = l[c + 1] + (u[c] + l[c]);
+  }
 }
 
 [[gnu::always_inline]] inline void nbr_row(const uint8_t* prev, const uint8_t* cur, int cols, uint8_t* out) {
@@ -212,51 +221,40 @@ template <bool kFlags, bool kWeights>
     out[c] = static_cast<uint8_t>(gpu::mesh_nbr_bits(cur[c], prev[c], cur[c - 1], prev[c - 1]));
 }
 
-/// Normals of columns [c0, c1) of vertex row v from the cell rows above (prev) and below (cur): the six triangles
-/// in normal_triangle's order (cur cell c upper, lower; cur cell c-1 upper; prev cell c lower;
-/// prev cell c-1 upper, lower), summed component by component from +0 exactly as
-/// triangle_sums_add does, then normal_from_sums. One loop per summed field (seven loads, one
-/// store: the pointers stay in registers), then one loop for normal_from_sums.
+/// Normals of columns [c0, c1) of vertex row v from the cell rows above (prev) and below (cur):
+/// the six triangles summed as gpu::triangle_six_sum does, the below part (cur cell c upper +
+/// lower, + cur cell c-1 upper) plus the above part prev stores (above_parts), then
+/// normal_from_sums. Also the above parts of cur for the next row. One loop per summed field
+/// (the pointers stay in registers), then one loop for normal_from_sums.
 [[gnu::always_inline]] inline void normal_row(const RowKernelArgs& a, int r, VertexRow v,
                                               CellRow prev, CellRow cur, float* tmp, float* acc,
                                               size_t c0, size_t c1) {
   const vec3 origin = a.origin;
   const size_t cols = static_cast<size_t>(a.cols);
   const size_t n = v.n;
-  for (size_t f = 0; f < 7; ++f) {
+  above_parts(cur, c0, c1);
+  for (size_t f = 0; f < 4; ++f) {
     const size_t o = f * n;
     // Index j = c + 1 holds cell c, j = c cell c - 1 (the zero cell for c = 0).
     const float* __restrict cu = cur.f + kTux * n + o;
     const float* __restrict cl = cur.f + kTlx * n + o;
-    const float* __restrict pu = prev.f + kTux * n + o;
-    const float* __restrict pl = prev.f + kTlx * n + o;
+    const float* __restrict above = prev.f + kZx * n + o;
     float* __restrict s = acc + o;
 #pragma GCC ivdep  // acc never overlaps the cell rows
-    for (size_t c = c0; c < c1; ++c) {
-      float x = 0.0f;
-      x = x + cu[c + 1];
-      x = x + cl[c + 1];
-      x = x + cu[c];
-      x = x + pl[c + 1];
-      x = x + pu[c];
-      x = x + pl[c];
-      s[c] = x;
-    }
+    for (size_t c = c0; c < c1; ++c) s[c] = ((cu[c + 1] + cl[c + 1]) + cu[c]) + above[c];
   }
   const float* __restrict px = v.f + kX * n;
   const float* __restrict py = v.f + kY * n;
   const float* __restrict pz = v.f + kZ * n;
   const float* __restrict sx = acc, *__restrict sy = acc + n, *__restrict sz = acc + 2 * n;
-  const float* __restrict ux = acc + 3 * n, *__restrict uy = acc + 4 * n, *__restrict uz = acc + 5 * n;
-  const float* __restrict cnt = acc + 6 * n;
+  const float* __restrict sa = acc + 3 * n;
   float* __restrict ox = tmp, *__restrict oy = tmp + n, *__restrict oz = tmp + 2 * n;
   float* __restrict opl = tmp + 3 * n;
 #pragma GCC ivdep  // outputs never overlap the scratch rows read
   for (size_t c = c0; c < c1; ++c) {
-    gpu::TriangleSums s;
-    s.sum = {sx[c], sy[c], sz[c]};
-    s.sum_unit = {ux[c], uy[c], uz[c]};
-    s.count = cnt[c];
+    gpu::TriangleWeight s;
+    s.t = {sx[c], sy[c], sz[c]};
+    s.area = sa[c];
     const vec3 p = {px[c], py[c], pz[c]};
     vec3 nc;
     float plc;
@@ -296,6 +294,7 @@ template <RowMode kMode>
     uint8_t* row = kFlags ? s.tri_local : a.tri + static_cast<size_t>(r0 - 1) * cols;
     cell_row<kFlags, kNormals>(a, s.v[2], top, row, prev, 0, last);
     finish_cell_row<kFlags, kNormals>(last, row, prev);
+    if constexpr (kNormals) above_parts(prev, 0, ucols);
     prev_tri = row;
   } else if constexpr (kNormals) {
     zero_cells(prev);

@@ -25,92 +25,93 @@ inline vec3 orient_toward(vec3 n, vec3 p, vec3 origin) {
   return dot(n, origin - p) < 0.0f ? -n : n;
 }
 
-/// One triangle's share of the Triangle-method sums at a vertex: its cross product t
-/// (twice the area times the unit normal) and unit normal t / |t| when it is valid (flag set)
-/// and |t| > 0, zeros otherwise; count 1 or 0. Adding zeros leaves the sums bit-identical to
-/// skipping the triangle (the sums start at +0 and never become -0).
+/// max(a, b) by one comparison (GLSL: the same ternary; `a > b ? a : b` is also what
+/// the x86 max instructions compute, NaN operands included).
+inline float max_of(float a, float b) { return a > b ? a : b; }
+
+/// One triangle's share of the Triangle-method sums at a vertex: its cross product t (twice
+/// the area times the unit normal) and its length |t| (twice the area) when it is valid (flag
+/// set) and |t| > 0, zeros otherwise. Also the type of a partial sum of such shares.
 struct TriangleWeight {
   vec3 t;
-  vec3 unit;
-  float count;
+  float area;  ///< |t|: twice the triangle's area
 };
 
 inline TriangleWeight triangle_weight(vec3 t, bool valid) {
   const float len = length(t);
   const bool ok = valid & (len > 0.0f);  // GLSL: && (mesh_element.hpp)
-  const vec3 unit = t * (1.0f / len);
   const vec3 zero = {0.0f, 0.0f, 0.0f};
   TriangleWeight w;
   w.t = ok ? t : zero;
-  w.unit = ok ? unit : zero;
-  w.count = ok ? 1.0f : 0.0f;
+  w.area = ok ? len : 0.0f;
   return w;
 }
 
-/// The sums of the Triangle method, accumulated in a fixed order.
-struct TriangleSums {
-  vec3 sum;
-  vec3 sum_unit;
-  float count;
-};
-
-inline TriangleSums triangle_sums_zero() {
-  TriangleSums s;
-  s.sum = {0.0f, 0.0f, 0.0f};
-  s.sum_unit = {0.0f, 0.0f, 0.0f};
-  s.count = 0.0f;
+/// Component-wise a + b of two shares (or partial sums).
+inline TriangleWeight triangle_weight_add(TriangleWeight a, TriangleWeight b) {
+  TriangleWeight s;
+  s.t = a.t + b.t;
+  s.area = a.area + b.area;
   return s;
 }
 
-inline TriangleSums triangle_sums_add(TriangleSums s, TriangleWeight w) {
-  s.sum = s.sum + w.t;
-  s.sum_unit = s.sum_unit + w.unit;
-  s.count = s.count + w.count;
-  return s;
+/// The six-term sum at vertex (r, c) of the shares of its incident triangles: w0 upper and
+/// w1 lower of cell (r, c), w2 upper of cell (r, c-1) (the cell row below the vertex), w3
+/// lower of cell (r-1, c), w4 upper and w5 lower of cell (r-1, c-1) (the row above), grouped
+/// as ((w0 + w1) + w2) + (w3 + (w4 + w5)). The grouping is the one the CPU row loops
+/// (kernels/mesh_rows.cpp, normals_rows_avx512.cpp) share between neighbours: each cell's
+/// pair sum w_up + w_lo once, the "below" part of a vertex from its own cell row, the "above"
+/// part of the vertex under it stored once per cell row; every twin adds in this order.
+inline TriangleWeight triangle_six_sum(TriangleWeight w0, TriangleWeight w1, TriangleWeight w2,
+                                       TriangleWeight w3, TriangleWeight w4, TriangleWeight w5) {
+  const TriangleWeight below = triangle_weight_add(triangle_weight_add(w0, w1), w2);
+  const TriangleWeight above = triangle_weight_add(w3, triangle_weight_add(w4, w5));
+  return triangle_weight_add(below, above);
 }
 
-/// Triangle-method normal of vertex p from its sums: normalised sum oriented toward the
-/// sensor, planarity = 1 - |mean of the incident unit normals| (0 on a plane). An invalid
-/// vertex (valid_p false), no valid incident triangle or a zero sum: n and planarity NaN.
-inline void normal_from_sums(TriangleSums s, vec3 p, bool valid_p, vec3 origin, vec3& n_out,
+/// Triangle-method normal of vertex p from its sum s: normalised s.t oriented toward the
+/// sensor; planarity = 1 - |s.t| / s.area = 1 - |sum of A_i n_i| / sum of A_i, the
+/// area-weighted spread of the incident unit normals n_i (0 when they agree, at most 1;
+/// clamped at 0 against rounding). An invalid vertex (valid_p false), no valid incident
+/// triangle (s.area = 0) or a zero sum: n and planarity NaN.
+inline void normal_from_sums(TriangleWeight s, vec3 p, bool valid_p, vec3 origin, vec3& n_out,
                              float& planarity_out) {
-  const float len = length(s.sum);
-  const bool ok = valid_p & (s.count > 0.0f) & (len > 0.0f);  // GLSL: && (mesh_element.hpp)
-  const vec3 n = orient_toward(s.sum * (1.0f / len), p, origin);
-  const float pl = 1.0f - length(s.sum_unit) / s.count;
+  const float len = length(s.t);
+  const bool ok = valid_p & (s.area > 0.0f) & (len > 0.0f);  // GLSL: && (mesh_element.hpp)
+  const vec3 n = orient_toward(s.t * (1.0f / len), p, origin);
+  const float pl = max_of(1.0f - len / s.area, 0.0f);
   const vec3 nan3 = {nan_value(), nan_value(), nan_value()};
   n_out = ok ? n : nan3;
   planarity_out = ok ? pl : nan_value();
 }
 
+/// The share of triangle `upper` or lower of cell (cr, cc): zero outside the grid's cells
+/// (rows 0..rows-2, columns 0..cols-2), as the row loops' zero cells.
+inline TriangleWeight cell_share(const float* xyz, const uint8_t* tri, int cr, int cc,
+                                 NormalParamsGpu prm, bool upper) {
+  const TriangleWeight none = {{0.0f, 0.0f, 0.0f}, 0.0f};
+  if (cr < 0 || cc < 0 || uint(cr) + 1u >= prm.rows || uint(cc) + 1u >= prm.cols) return none;
+  const uint flag = upper ? kMeshTriUpper : kMeshTriLower;
+  const bool valid = (uint(tri[uint(cr) * prm.cols + uint(cc)]) & flag) != 0u;
+  return triangle_weight(cell_triangle_cross(xyz, prm.cols, uint(cr), uint(cc), upper), valid);
+}
+
 /// Triangle method at vertex (r, c): normalised sum of the area-weighted normals of the up to
-/// six valid incident triangles, in this order: cells (r,c) upper and lower, (r,c-1) upper,
-/// (r-1,c) lower, (r-1,c-1) upper and lower (triangle_weight, normal_from_sums). Cells in the
-/// last row or column never count. The CPU loops (kernels/mesh_rows.hpp) compute each
-/// triangle's weight once per cell and add the same six in the same order.
+/// six valid incident triangles (triangle_six_sum's order), normal_from_sums. Cells in the
+/// last row or column never count.
 inline void normal_triangle(const float* xyz, const uint8_t* tri, uint r, uint c,
                             NormalParamsGpu prm, vec3& n_out, float& planarity_out) {
-  const uint cols = prm.cols;
-  // (cell row, cell col, triangle) of the six triangles that may contain (r, c).
-  const int cell_dr[6] = {0, 0, 0, -1, -1, -1};
-  const int cell_dc[6] = {0, 0, -1, 0, -1, -1};
-  const uint cell_tri[6] = {kMeshTriUpper, kMeshTriLower, kMeshTriUpper, kMeshTriLower,
-                            kMeshTriUpper, kMeshTriLower};
-  TriangleSums s = triangle_sums_zero();
-  for (int k = 0; k < 6; ++k) {
-    const int cr = int(r) + cell_dr[k], cc = int(c) + cell_dc[k];
-    if (cr < 0 || cc < 0 || uint(cr) + 1u >= prm.rows || uint(cc) + 1u >= cols) continue;
-    const bool valid = (uint(tri[uint(cr) * cols + uint(cc)]) & cell_tri[k]) != 0u;
-    const vec3 t = cell_triangle_cross(xyz, cols, uint(cr), uint(cc), cell_tri[k] == kMeshTriUpper);
-    s = triangle_sums_add(s, triangle_weight(t, valid));
-  }
-  const vec3 p = load_point(xyz, r * cols + c);
+  const int ir = int(r), ic = int(c);
+  const TriangleWeight s = triangle_six_sum(
+      cell_share(xyz, tri, ir, ic, prm, true), cell_share(xyz, tri, ir, ic, prm, false),
+      cell_share(xyz, tri, ir, ic - 1, prm, true), cell_share(xyz, tri, ir - 1, ic, prm, false),
+      cell_share(xyz, tri, ir - 1, ic - 1, prm, true),
+      cell_share(xyz, tri, ir - 1, ic - 1, prm, false));
+  const vec3 p = load_point(xyz, r * prm.cols + c);
   normal_from_sums(s, p, all_finite(p), vec3{prm.origin_x, prm.origin_y, prm.origin_z}, n_out,
                    planarity_out);
 }
 
-/// max(a, b) by one comparison (GLSL: the same ternary; operands are never NaN here).
-inline float max_of(float a, float b) { return a > b ? a : b; }
 
 /// The fixpoint of pca_window_reach: the cells of the w x w window reachable from its centre
 /// along the edges e[k][lr] (bit lc: cell (lr, lc) has edge k), one word per window row, each

@@ -2,10 +2,10 @@
 // (RowMode::NormalsFromMesh; see kernels/mesh_rows.hpp). The portable row loop
 // (kernels/mesh_rows.cpp) makes one pass over L1 scratch per quantity so that the compiler
 // vectorizes each; here one pass per 16 vertices does it all in registers: the two cross
-// products of each cell, their triangle_weight, the six-term sums of normal_triangle (the
+// products of each cell, their triangle_weight, the six-term sum of triangle_six_sum (the
 // neighbours at c + 1 and c - 1 by a lane shift across two aligned 16-column chunks, no
-// unaligned loads) and normal_from_sums. Only the finished weights of a cell row are stored:
-// for the next 16 columns (their cell c - 1) and the next vertex row.
+// unaligned loads; the previous chunk's weights stay in registers) and normal_from_sums. Only
+// the "above" part of triangle_six_sum is stored per cell row, for the next vertex row.
 //
 // Bit for bit the element functions of kernels/normals_element.hpp: the same IEEE operations
 // in the same order (mul, add, sub, div and sqrt are correctly rounded at any width; no FMA:
@@ -43,22 +43,21 @@ namespace {
 #define DUALMAP_AVX512 __attribute__((target("avx512f")))
 constexpr size_t kLanes = 16;
 
-/// One triangle's weight (triangle_weight) for 16 cells: t, unit t / |t|, count.
+/// One triangle's weight (triangle_weight) for 16 cells, or a sum of such: t, area.
 struct Weight16 {
-  __m512 f[7];  // tx, ty, tz, ux, uy, uz, count
+  __m512 f[4];  // tx, ty, tz, area
 };
 
 /// Scratch rows are chunk-major (16 columns per chunk, the fields of a chunk side by side), so
 /// that every access of the loop is one pointer plus a constant offset:
 ///  - a vertex row: chunk j at v + 48 j holds x, y, z of columns 16 j .. 16 j + 15; one zero
 ///    chunk after the last (read as the right neighbour of the last column);
-///  - a cell row: chunk j at w + 224 j holds the 14 weight fields (upper triangle 0..6, lower
-///    7..13) of cells 16 j .. 16 j + 15; one zero chunk before chunk 0 (the cells left of
-///    column 0), so w points at chunk 0.
+///  - an above row: chunk j at w + 64 j holds the above part of triangle_six_sum (t, area)
+///    for vertex columns 16 j .. 16 j + 15 of the next vertex row.
 constexpr size_t kVertexChunk = 3 * kLanes;
-constexpr size_t kCellChunk = 14 * kLanes;
+constexpr size_t kCellChunk = 4 * kLanes;
 
-/// Per-thread scratch: two vertex rows, two cell rows, a flag row.
+/// Per-thread scratch: two vertex rows, two above rows, a flag row.
 struct Scratch16 {
   std::vector<float> store;
   std::vector<uint8_t> flags_store;
@@ -72,7 +71,7 @@ struct Scratch16 {
 
   void prepare(int cols) {
     chunks = (static_cast<size_t>(cols) + kLanes - 1) / kLanes;
-    const size_t vertex_row = (chunks + 1) * kVertexChunk, cell_row = (chunks + 1) * kCellChunk;
+    const size_t vertex_row = (chunks + 1) * kVertexChunk, cell_row = chunks * kCellChunk;
     const size_t need = 2 * vertex_row + 2 * cell_row + kLanes;
     if (store.size() < need) store.resize(need);
     flag_bytes = chunks * kLanes + kLanes;
@@ -81,13 +80,11 @@ struct Scratch16 {
     while (reinterpret_cast<uintptr_t>(p) % 64 != 0) ++p;
     top = p, p += vertex_row;
     bot = p, p += vertex_row;
-    prev = p + kCellChunk, p += cell_row;
-    cur = p + kCellChunk, p += cell_row;
+    prev = p, p += cell_row;
+    cur = p, p += cell_row;
     flags = flags_store.data();
     // Lanes past the row end are read (never stored): zeros, so every lane stays finite.
     std::memset(top, 0, 2 * vertex_row * sizeof(float));
-    std::memset(prev - kCellChunk, 0, kCellChunk * sizeof(float));
-    std::memset(cur - kCellChunk, 0, kCellChunk * sizeof(float));
   }
 };
 
@@ -118,18 +115,13 @@ DUALMAP_AVX512 inline __m512 dot3(__m512 ax, __m512 ay, __m512 az, __m512 bx, __
 
 /// gpu::triangle_weight of the cross product (tx, ty, tz) where `valid` is set.
 DUALMAP_AVX512 inline Weight16 weight(__m512 tx, __m512 ty, __m512 tz, __mmask16 valid) {
-  const __m512 zero = _mm512_setzero_ps(), one = _mm512_set1_ps(1.0f);
   const __m512 len = _mm512_sqrt_ps(dot3(tx, ty, tz, tx, ty, tz));
-  const __mmask16 ok = _mm512_mask_cmp_ps_mask(valid, len, zero, _CMP_GT_OQ);
-  const __m512 inv = _mm512_div_ps(one, len);
+  const __mmask16 ok = _mm512_mask_cmp_ps_mask(valid, len, _mm512_setzero_ps(), _CMP_GT_OQ);
   Weight16 w;
   w.f[0] = _mm512_maskz_mov_ps(ok, tx);
   w.f[1] = _mm512_maskz_mov_ps(ok, ty);
   w.f[2] = _mm512_maskz_mov_ps(ok, tz);
-  w.f[3] = _mm512_maskz_mul_ps(ok, tx, inv);
-  w.f[4] = _mm512_maskz_mul_ps(ok, ty, inv);
-  w.f[5] = _mm512_maskz_mul_ps(ok, tz, inv);
-  w.f[6] = _mm512_maskz_mov_ps(ok, one);
+  w.f[3] = _mm512_maskz_mov_ps(ok, len);
   return w;
 }
 
@@ -221,9 +213,9 @@ DUALMAP_AVX512 inline __m512 left_of(__m512 v, __m512 before) {
   return _mm512_castsi512_ps(_mm512_alignr_epi32(_mm512_castps_si512(v), _mm512_castps_si512(before), 15));
 }
 
-/// Cells [0, cols) of the cell row between vertex rows top and bot into `cur`, and
-/// with kNormals the normals and planarity of vertex row r (= top) from the cell row above
-/// (s.prev), stored straight into the outputs.
+/// The cell row between vertex rows top and bot: the above parts of its vertex columns into
+/// `cur`, and with kNormals the normals and planarity of vertex row r (= top) from the cell row
+/// above (its above parts in s.prev), stored straight into the outputs.
 template <bool kNormals>
 DUALMAP_AVX512 void row_pass(const RowKernelArgs& a, int r, Scratch16& s) {
   const size_t cols = static_cast<size_t>(a.cols);
@@ -235,6 +227,9 @@ DUALMAP_AVX512 void row_pass(const RowKernelArgs& a, int r, Scratch16& s) {
   const float* bot = s.bot;
   const float* prev = s.prev;
   float* cur = s.cur;
+  // The previous chunk's upper weights and pair sums (upper + lower): lane 15 is cell c - 1 of
+  // this chunk's lane 0; zeros before column 0 (no cell there).
+  __m512 left_up[4] = {zero, zero, zero, zero}, left_pair[4] = {zero, zero, zero, zero};
   for (size_t c = 0; c < cols; c += kLanes, top += kVertexChunk, bot += kVertexChunk,
               prev += kCellChunk, cur += kCellChunk) {
     if (r + 2 < a.rows) prefetch_row_points(a, r + 2, c, c + kLanes);  // loaded 2 rows later
@@ -261,37 +256,30 @@ DUALMAP_AVX512 void row_pass(const RowKernelArgs& a, int r, Scratch16& s) {
                                sub(mul(ax, dy), mul(ay, dx)), up_ok);
     const Weight16 lo = weight(sub(mul(dy, bz), mul(dz, by)), sub(mul(dz, bx), mul(dx, bz)),
                                sub(mul(dx, by), mul(dy, bx)), lo_ok);
-    for (size_t k = 0; k < 7; ++k) {
-      _mm512_store_ps(cur + k * kLanes, up.f[k]);
-      _mm512_store_ps(cur + (7 + k) * kLanes, lo.f[k]);
+    // triangle_six_sum: below = (upper + lower)(c) + upper(c - 1) from this cell row;
+    // above = lower(c) + (upper + lower)(c - 1), stored for the next vertex row.
+    Weight16 sum;
+    for (size_t k = 0; k < 4; ++k) {
+      const __m512 pair = add(up.f[k], lo.f[k]);
+      _mm512_store_ps(cur + k * kLanes, add(lo.f[k], left_of(pair, left_pair[k])));
+      if constexpr (kNormals)
+        sum.f[k] = add(add(pair, left_of(up.f[k], left_up[k])), _mm512_load_ps(prev + k * kLanes));
+      left_up[k] = up.f[k];
+      left_pair[k] = pair;
     }
     if constexpr (kNormals) {
-      // normal_triangle's six terms from +0: cur cell c upper, lower; cur cell c - 1 upper;
-      // prev cell c lower; prev cell c - 1 upper, lower.
-      __m512 sum[7];
-      for (size_t k = 0; k < 7; ++k) {
-        const size_t u = k * kLanes, l = (7 + k) * kLanes;  // upper, lower field k in a chunk
-        const __m512 prev_lo = _mm512_load_ps(prev + l);
-        __m512 x = add(zero, up.f[k]);
-        x = add(x, lo.f[k]);
-        x = add(x, left_of(up.f[k], _mm512_load_ps(cur - kCellChunk + u)));
-        x = add(x, prev_lo);
-        x = add(x, left_of(_mm512_load_ps(prev + u), _mm512_load_ps(prev - kCellChunk + u)));
-        x = add(x, left_of(prev_lo, _mm512_load_ps(prev - kCellChunk + l)));
-        sum[k] = x;
-      }
       // normal_from_sums at p = p00.
-      const __m512 len = _mm512_sqrt_ps(dot3(sum[0], sum[1], sum[2], sum[0], sum[1], sum[2]));
+      const __m512 len = _mm512_sqrt_ps(dot3(sum.f[0], sum.f[1], sum.f[2], sum.f[0], sum.f[1], sum.f[2]));
       const __mmask16 ok = finite16(x00) & finite16(y00) & finite16(z00) &
-                           _mm512_cmp_ps_mask(sum[6], zero, _CMP_GT_OQ) &
+                           _mm512_cmp_ps_mask(sum.f[3], zero, _CMP_GT_OQ) &
                            _mm512_cmp_ps_mask(len, zero, _CMP_GT_OQ);
       const __m512 inv = _mm512_div_ps(one, len);
-      __m512 nx = mul(sum[0], inv), ny = mul(sum[1], inv), nz = mul(sum[2], inv);
+      __m512 nx = mul(sum.f[0], inv), ny = mul(sum.f[1], inv), nz = mul(sum.f[2], inv);
       const __m512 toward = dot3(nx, ny, nz, sub(ox, x00), sub(oy, y00), sub(oz, z00));
       const __mmask16 flip = _mm512_cmp_ps_mask(toward, zero, _CMP_LT_OQ);
       nx = negate_where(flip, nx), ny = negate_where(flip, ny), nz = negate_where(flip, nz);
-      const __m512 unit_len = _mm512_sqrt_ps(dot3(sum[3], sum[4], sum[5], sum[3], sum[4], sum[5]));
-      const __m512 pl = sub(one, _mm512_div_ps(unit_len, sum[6]));
+      // max_of(1 - len / area, 0): vmaxps(a, b) is a > b ? a : b, as max_of.
+      const __m512 pl = _mm512_max_ps(sub(one, _mm512_div_ps(len, sum.f[3])), zero);
       const size_t i = static_cast<size_t>(r) * cols + c;  // first vertex of the 16
       const int lanes = cols - c < kLanes ? static_cast<int>(cols - c) : static_cast<int>(kLanes);
       interleave_store(a.normal + 3 * i, _mm512_mask_mov_ps(nan, ok, nx),

@@ -1,7 +1,7 @@
 #version 450
 // Kernel "normals": per-vertex normal and planarity. GLSL twin of kernels/normals_element.hpp
-// (cell_triangle_cross, orient_toward, triangle_weight, triangle_sums_*, normal_from_sums,
-// normal_triangle, normal_pca, normal_at), line by line;
+// (cell_triangle_cross, orient_toward, max_of, triangle_weight, triangle_weight_add,
+// triangle_six_sum, normal_from_sums, cell_share, normal_triangle, normal_pca, normal_at), line by line;
 // the eigen-solver is shaders/eigen3.glsl. Mesh::tri / Mesh::nbr bytes arrive packed 4 per
 // uint (byte k of word i = vertex 4i+k).
 #extension GL_GOOGLE_include_directive : require
@@ -40,80 +40,69 @@ vec3 orient_toward(vec3 n, vec3 p, vec3 origin) {
   return dot3(n, origin - p) < 0.0 ? -n : n;
 }
 
+float max_of(float a, float b) { return a > b ? a : b; }
+
 struct TriangleWeight {
   vec3 t;
-  vec3 unit;
-  float count;
+  float area;
 };
 
 TriangleWeight triangle_weight(vec3 t, bool valid) {
   precise float len = length3(t);
   const bool ok = valid && len > 0.0;
-  precise vec3 unit = t * (1.0 / len);
   const vec3 zero = vec3(0.0, 0.0, 0.0);
   TriangleWeight w;
   w.t = ok ? t : zero;
-  w.unit = ok ? unit : zero;
-  w.count = ok ? 1.0 : 0.0;
+  w.area = ok ? len : 0.0;
   return w;
 }
 
-struct TriangleSums {
-  vec3 sum;
-  vec3 sum_unit;
-  float count;
-};
-
-TriangleSums triangle_sums_zero() {
-  TriangleSums s;
-  s.sum = vec3(0.0, 0.0, 0.0);
-  s.sum_unit = vec3(0.0, 0.0, 0.0);
-  s.count = 0.0;
+TriangleWeight triangle_weight_add(TriangleWeight a, TriangleWeight b) {
+  precise vec3 t = a.t + b.t;
+  precise float area = a.area + b.area;
+  TriangleWeight s;
+  s.t = t;
+  s.area = area;
   return s;
 }
 
-TriangleSums triangle_sums_add(TriangleSums s, TriangleWeight w) {
-  precise vec3 sum = s.sum + w.t;
-  precise vec3 sum_unit = s.sum_unit + w.unit;
-  precise float count = s.count + w.count;
-  s.sum = sum;
-  s.sum_unit = sum_unit;
-  s.count = count;
-  return s;
+TriangleWeight triangle_six_sum(TriangleWeight w0, TriangleWeight w1, TriangleWeight w2,
+                                TriangleWeight w3, TriangleWeight w4, TriangleWeight w5) {
+  const TriangleWeight below = triangle_weight_add(triangle_weight_add(w0, w1), w2);
+  const TriangleWeight above = triangle_weight_add(w3, triangle_weight_add(w4, w5));
+  return triangle_weight_add(below, above);
 }
 
-void normal_from_sums(TriangleSums s, vec3 p, bool valid_p, vec3 origin, out vec3 n_out,
+void normal_from_sums(TriangleWeight s, vec3 p, bool valid_p, vec3 origin, out vec3 n_out,
                       out float planarity_out) {
-  precise float len = length3(s.sum);
-  const bool ok = valid_p && s.count > 0.0 && len > 0.0;
-  precise vec3 unit = s.sum * (1.0 / len);
+  precise float len = length3(s.t);
+  const bool ok = valid_p && s.area > 0.0 && len > 0.0;
+  precise vec3 unit = s.t * (1.0 / len);
   const vec3 n = orient_toward(unit, p, origin);
-  precise float pl = 1.0 - length3(s.sum_unit) / s.count;
+  precise float pl = max_of(1.0 - len / s.area, 0.0);
   const vec3 nan3 = vec3(nan_value(), nan_value(), nan_value());
   n_out = ok ? n : nan3;
   planarity_out = ok ? pl : nan_value();
 }
 
+TriangleWeight cell_share(int cr, int cc, bool upper) {
+  const TriangleWeight none = TriangleWeight(vec3(0.0, 0.0, 0.0), 0.0);
+  if (cr < 0 || cc < 0 || uint(cr) + 1u >= prm.rows || uint(cc) + 1u >= prm.cols) return none;
+  const uint flag = upper ? kMeshTriUpper : kMeshTriLower;
+  const bool valid = (tri_at(uint(cr) * prm.cols + uint(cc)) & flag) != 0u;
+  return triangle_weight(cell_triangle_cross(prm.cols, uint(cr), uint(cc), upper), valid);
+}
+
 void normal_triangle(uint r, uint c, out vec3 n_out, out float planarity_out) {
-  const uint cols = prm.cols;
-  const int cell_dr[6] = int[6](0, 0, 0, -1, -1, -1);
-  const int cell_dc[6] = int[6](0, 0, -1, 0, -1, -1);
-  const uint cell_tri[6] = uint[6](kMeshTriUpper, kMeshTriLower, kMeshTriUpper, kMeshTriLower,
-                                   kMeshTriUpper, kMeshTriLower);
-  TriangleSums s = triangle_sums_zero();
-  for (int k = 0; k < 6; ++k) {
-    const int cr = int(r) + cell_dr[k], cc = int(c) + cell_dc[k];
-    if (cr < 0 || cc < 0 || uint(cr) + 1u >= prm.rows || uint(cc) + 1u >= cols) continue;
-    const bool valid = (tri_at(uint(cr) * cols + uint(cc)) & cell_tri[k]) != 0u;
-    const vec3 t = cell_triangle_cross(cols, uint(cr), uint(cc), cell_tri[k] == kMeshTriUpper);
-    s = triangle_sums_add(s, triangle_weight(t, valid));
-  }
-  const vec3 p = load_point(r * cols + c);
+  const int ir = int(r), ic = int(c);
+  const TriangleWeight s = triangle_six_sum(
+      cell_share(ir, ic, true), cell_share(ir, ic, false), cell_share(ir, ic - 1, true),
+      cell_share(ir - 1, ic, false), cell_share(ir - 1, ic - 1, true),
+      cell_share(ir - 1, ic - 1, false));
+  const vec3 p = load_point(r * prm.cols + c);
   normal_from_sums(s, p, all_finite(p), vec3(prm.origin_x, prm.origin_y, prm.origin_z), n_out,
                    planarity_out);
 }
-
-float max_of(float a, float b) { return a > b ? a : b; }
 
 void pca_window_reach(uint r, uint c, out uint reach[DUALMAP_PCA_MAX_WINDOW]) {
   const int w = int(prm.window), half_w = int(prm.window / 2u);
