@@ -7,6 +7,7 @@
 // (docs/kernels.md lists the bars and the numbers measured here).
 #include <benchmark/benchmark.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -17,6 +18,7 @@
 
 #include "host/core/plane.hpp"
 #include "host/vk/available.hpp"
+#include "kernels/grid_loop.hpp"
 #include "kernels/mesh.hpp"
 #include "kernels/normals.hpp"
 #include "kernels/normals_compare.hpp"
@@ -311,6 +313,46 @@ void run_memcpy(benchmark::State& state, size_t bytes_per_point, int size_index,
       benchmark::Counter(double(n) * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
 }
 
+/// A fixed amount of arithmetic per row (a dependent chain, no memory traffic): the work of
+/// spin_blocks.
+double spin_rows(int r0, int r1, double x) {
+  for (int r = r0; r < r1; ++r)
+    for (int i = 0; i < 256; ++i) x = x * 0.999999 + 1e-7;
+  return x;
+}
+
+/// The cost of a parallel call apart from memory: for_each_row_block over the grid of
+/// `size_index` (the same blocks as the row kernels: 4 on 2 threads at 181x361) with a body
+/// of pure arithmetic, the same per row on every back-end (spin_rows). Serial time / back-end
+/// time is the best ratio a kernel with that block split can reach; the shortfall of the
+/// kernels' ratio beyond it comes from memory and caches. The CPU counterpart of
+/// bench_vulkan's BM_empty_dispatch.
+void run_spin_blocks(benchmark::State& state, Backend backend, int size_index) {
+  const int rows = kSizes[size_index][0], cols = kSizes[size_index][1];
+  const Exec exec{backend, backend == Backend::Serial ? 1 : kThreads};
+  std::vector<int> seen(static_cast<size_t>(rows), 0);
+  detail::for_each_row_block(exec, rows, cols, [&](int r0, int r1) {
+    for (int r = r0; r < r1; ++r) ++seen[static_cast<size_t>(r)];
+  });
+  for (int v : seen)
+    if (v != 1) {
+      state.SkipWithError("row blocks do not cover every row once");
+      return;
+    }
+  std::vector<double> sink(static_cast<size_t>(rows), 0.0);
+  int blocks = 0;
+  for (auto _ : state) {
+    std::atomic<int> n{0};
+    detail::for_each_row_block(exec, rows, cols, [&](int r0, int r1) {
+      sink[static_cast<size_t>(r0)] = spin_rows(r0, r1, 1.0);
+      n.fetch_add(1, std::memory_order_relaxed);
+    });
+    blocks = n.load();
+    benchmark::DoNotOptimize(sink.data());
+  }
+  state.counters["blocks"] = blocks;
+}
+
 void register_all() {
   std::vector<Backend> backends = {Backend::Serial, Backend::Tbb, Backend::OpenMP};
   if (vulkan_available()) backends.push_back(Backend::Vulkan);  // lavapipe here
@@ -323,6 +365,12 @@ void register_all() {
           run_kernel(st, k, be, si);
         })->UseRealTime()->Unit(benchmark::kMicrosecond);
       }
+    }
+    for (Backend be : {Backend::Serial, Backend::Tbb, Backend::OpenMP}) {
+      const std::string name = std::string("spin_blocks/") + backend_name(be) + "/" + size;
+      benchmark::RegisterBenchmark(name.c_str(), [be, si](benchmark::State& st) {
+        run_spin_blocks(st, be, si);
+      })->UseRealTime()->Unit(benchmark::kMicrosecond);
     }
     for (size_t bpp : {size_t(12), size_t(14)}) {
       for (bool par : {false, true}) {
