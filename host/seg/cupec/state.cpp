@@ -173,21 +173,38 @@ void init_state(State& s, const Exec& exec, const Scan& scan, const Mesh& mesh,
   // grid (rows - 1 x cols - 1 cells).
   s.wedges.resize(s.n);
   const uint8_t* tri = s.tri;
-  detail::for_each_row_block(exec, rows, cols, [&](int r0, int r1) {
+  auto wedges_checked = [&](int r, int c) {  // any vertex, with the bounds tests
     constexpr int kCell[6][2] = {{0, 0}, {0, 0}, {0, -1}, {-1, -1}, {-1, -1}, {-1, 0}};
     constexpr uint8_t kFlag[6] = {kTriUpper, kTriLower, kTriUpper, kTriLower, kTriUpper, kTriLower};
-    for (int r = r0; r < r1; ++r)
-      for (int c = 0; c < cols; ++c) {
-        uint8_t m = 0;
-        for (int k = 0; k < 6; ++k) {
-          const int rr = r + kCell[k][0], cc = c + kCell[k][1];
-          if (rr < 0 || cc < 0 || rr >= rows - 1 || cc >= cols - 1) continue;
-          if (tri[rr * cols + cc] & kFlag[k]) m |= static_cast<uint8_t>(1u << k);
-        }
-        if (c == 0) m |= State::kFirstColumn;
-        if (c >= cols - 2) m |= State::kLastCellColumn;
-        s.wedges[static_cast<size_t>(r) * cols + c] = m;
+    uint8_t m = 0;
+    for (int k = 0; k < 6; ++k) {
+      const int rr = r + kCell[k][0], cc = c + kCell[k][1];
+      if (rr < 0 || cc < 0 || rr >= rows - 1 || cc >= cols - 1) continue;
+      if (tri[rr * cols + cc] & kFlag[k]) m |= static_cast<uint8_t>(1u << k);
+    }
+    if (c == 0) m |= State::kFirstColumn;
+    if (c >= cols - 2) m |= State::kLastCellColumn;
+    return m;
+  };
+  detail::for_each_row_block(exec, rows, cols, [&](int r0, int r1) {
+    for (int r = r0; r < r1; ++r) {
+      const int row = r * cols;
+      if (r == 0 || r + 2 >= rows || cols < 4) {
+        for (int c = 0; c < cols; ++c) s.wedges[row + c] = wedges_checked(r, c);
+        continue;
       }
+      s.wedges[row] = wedges_checked(r, 0);
+      // Rows 1 .. rows - 3, columns 1 .. cols - 3: the six cells are inside the grid, so the
+      // same bits without a test (cell (r,c) = row + c, the row above at row - cols).
+      const uint8_t *mid = tri + row, *up = tri + row - cols;
+      uint8_t* __restrict out = s.wedges.data() + row;
+      const int c_end = cols - 2;
+      for (int c = 1; c < c_end; ++c)
+        out[c] = static_cast<uint8_t>((mid[c] & kTriUpper ? 1u : 0u) | (mid[c] & kTriLower ? 2u : 0u) |
+                                      (mid[c - 1] & kTriUpper ? 4u : 0u) | (up[c - 1] & kTriLower ? 8u : 0u) |
+                                      (up[c - 1] & kTriUpper ? 16u : 0u) | (up[c] & kTriLower ? 32u : 0u));
+      for (int c = c_end; c < cols; ++c) s.wedges[row + c] = wedges_checked(r, c);
+    }
   });
   // Scratch every stage returns to its rest state (all 0 or empty, role_cache and region_cache 0xFF) before it
   // returns: filled only when the size changes or the last segmentation did not finish.

@@ -142,6 +142,7 @@ struct State {
   /// of each triangle reached, in one entry (one load per lookup).
   struct TriReach { int32_t dist, parent; };
   StampMap<TriReach> tri_reach;
+  std::vector<int32_t> wave_exits;  ///< cut_component: exit triangles of the wave, t * 2 + cost
   /// Per vertex v = (r, c): bit k (k < 6) = wedge k of v (the triangle between neighbour
   /// directions k and k+1, kNeighbourOffsets order) is a triangle of the mesh (its cell inside
   /// the grid and its flag set in tri); bit 6 = c is 0, bit 7 = c >= cols - 2. Fixed per scan.

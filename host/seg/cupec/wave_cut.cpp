@@ -298,6 +298,23 @@ CutKind cut_component(State& s, int32_t f, int32_t fp, int32_t ci, const std::ve
     const int C = s.cols, last_row_cells = (s.rows - 2) * s.cols;
     const int end_a[2][3] = {{0, 1, 0}, {0, C, 0}}, end_b[2][3] = {{1, C + 1, C + 1}, {C, C + 1, C + 1}};
     const int third_corner[2][3] = {{-C, C + 2, C}, {-1, 2 * C + 1, 1}};
+    // The second boundary segment's triangles with the cost of leaving through their boundary
+    // edge (t * 2 + cost). The wave stops once a level d is done and one of them has
+    // dist + cost <= d: every triangle at distance <= d is then final (0-1 BFS: a level is
+    // reached only from itself and the level before), its parent too (a parent changes only
+    // with a strictly shorter distance), and any other exit costs more than d, so the choice
+    // below (the first exit of least total) and the path back are those of the full wave.
+    std::vector<int32_t>& exits = s.wave_exits;
+    exits.clear();
+    for (int32_t i = 0; i < dst_len; ++i) {
+      const int he = cycle[dst_at + i], v = he >> 3, k = he & 7;
+      exits.push_back(2 * cut.wedge(v, k) + cut.cost(v, v + s.delta[k]));
+    }
+    auto exit_within = [&](int32_t d) {
+      for (int32_t x : exits)
+        if (reach.get(x >> 1, kUnreached).dist <= d - (x & 1)) return true;
+      return false;
+    };
     int32_t d = 0;
     while (!cur.empty() || !nxt.empty()) {
       for (size_t h = 0; h < cur.size(); ++h) {
@@ -331,17 +348,17 @@ CutKind cut_component(State& s, int32_t f, int32_t fp, int32_t ci, const std::ve
           (nd == d ? cur : nxt).push_back(across[e]);
         }
       }
+      if (exit_within(d)) break;
       cur.clear();
       std::swap(cur, nxt);
       ++d;
     }
     int best = INT_MAX, best_he = -1;
     for (int32_t i = 0; i < dst_len; ++i) {
-      const int he = cycle[dst_at + i], v = he >> 3, k = he & 7;
-      const int t = cut.wedge(v, k);
-      if (!reach.has(t)) continue;
-      const int total = reach.get(t, kUnreached).dist + cut.cost(v, v + s.delta[k]);
-      if (total < best) best = total, best_he = he;
+      const int32_t x = exits[i];
+      if (!reach.has(x >> 1)) continue;
+      const int total = reach.get(x >> 1, kUnreached).dist + (x & 1);
+      if (total < best) best = total, best_he = cycle[dst_at + i];
     }
     if (best_he < 0) {
       kind = CutKind::SeparationSide;  // the segments are not joined through H
