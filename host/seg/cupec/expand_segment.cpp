@@ -220,16 +220,41 @@ ExpandStats expand_again(State& s) {
   // Q; expand_segment clears the flag around every vertex that changes segment, so a vertex
   // still flagged at its segment's turn has no neighbour elsewhere and is left out of the
   // frontier passed to expand_segment (the same Q, the same per-segment lists, in order).
+  // (interior[v] of an unassigned vertex is never read: no vertex enters F from A here.)
   const int32_t* seg = s.seg.data();
-  for (size_t v = 0; v < s.n; ++v) {
+  for (size_t v = 0; v < s.n; ++v)
+    if (seg[v] > 0) ++start[seg[v] + 1];
+  auto interior_checked = [&](size_t v) {
     const int32_t sv = seg[v];
-    if (sv <= 0) continue;
-    ++start[sv + 1];
     const unsigned m = s.nbr[v];
     int32_t other = 0;  // an absent neighbour reads v itself
     for (int k = 0; k < 6; ++k)
       other |= seg[static_cast<ptrdiff_t>(v) + (s.delta[k] & -static_cast<int>(m >> k & 1u))] ^ sv;
-    s.interior[v] = other == 0;
+    s.interior[v] = sv > 0 && other == 0;
+  };
+  const int rows = s.rows, cols = s.cols;
+  for (int r = 0; r < rows; ++r) {
+    const size_t row = static_cast<size_t>(r) * cols;
+    if (r == 0 || r + 1 >= rows || cols < 3) {
+      for (int c = 0; c < cols; ++c) interior_checked(row + c);
+      continue;
+    }
+    interior_checked(row);
+    // Inside the grid: the same test without index arithmetic per direction, branch-free
+    // (neighbour k of kNeighbourOffsets at (0,+1), (1,+1), (1,0), (0,-1), (-1,-1), (-1,0)).
+    const int32_t *mid = seg + row, *up = mid - cols, *down = mid + cols;
+    const uint8_t* nb = s.nbr.data() + row;
+    uint8_t* __restrict out = s.interior.data() + row;
+    for (int c = 1; c + 1 < cols; ++c) {
+      const int32_t sv = mid[c];
+      const int32_t m = nb[c];
+      auto bit = [m](int k) { return -((m >> k) & 1); };  // all ones when neighbour k exists
+      const int32_t other = ((mid[c + 1] ^ sv) & bit(0)) | ((down[c + 1] ^ sv) & bit(1)) |
+                            ((down[c] ^ sv) & bit(2)) | ((mid[c - 1] ^ sv) & bit(3)) |
+                            ((up[c - 1] ^ sv) & bit(4)) | ((up[c] ^ sv) & bit(5));
+      out[c] = static_cast<uint8_t>((sv > 0) & (other == 0));
+    }
+    interior_checked(row + cols - 1);
   }
   for (size_t id = 1; id < ids; ++id) start[id + 1] += start[id];
   by_segment.resize(static_cast<size_t>(start[ids]));
