@@ -74,7 +74,8 @@ ExpandStats expand_segment(State& s, int32_t f, const std::vector<int32_t>& fron
     // The F' neighbours of G's vertices that fail (2) are the vertices of F'' next to G:
     // Connect's seeds (line 7), listed here in the order Connect's own scan of G finds them
     // (G's vertices in order, directions lowest first; a vertex that fails (2) never joins G,
-    // F's plane being fixed), s.comp holding their index; s.comp also spares testing them again.
+    // F's plane being fixed), s.comp holding their index; s.failed2 (a byte per vertex, read
+    // more cheaply than s.comp) spares testing them again.
     std::vector<int32_t>& seeds = s.list_d;
     seeds.clear();
     s.comp.clear();
@@ -90,18 +91,20 @@ ExpandStats expand_segment(State& s, int32_t f, const std::vector<int32_t>& fron
       bool touches_f2 = false;
       s.for_each_neighbour(g[h], [&](int u, int) {
         if (s.seg[u] != fp || s.in_g.contains(u)) return;
-        if (s.comp.has(u)) {
+        if (s.failed2.contains(u)) {
           touches_f2 = true;  // failed (2) before
         } else if (s.criterion2(pf, u)) {
           s.in_g.insert(u), g.push_back(u);
         } else {  // u fails (2) from every neighbour: u is in F''
           touches_f2 = true;
+          s.failed2.insert(u);
           s.comp.set(u, static_cast<int32_t>(seeds.size()));
           seeds.push_back(u);
         }
       });
       bounded = depth_limit > 0 && depth > depth_limit && touches_f2;
     }
+    for (int32_t u : seeds) s.failed2.erase(u);  // back at rest
     if (bounded) {  // the layers beyond depth_limit leave G (they stay in F')
       for (size_t h = near_end; h < g.size(); ++h) s.in_g.erase(g[h]);
       g.resize(near_end);

@@ -215,6 +215,7 @@ void init_state(State& s, const Exec& exec, const Scan& scan, const Mesh& mesh,
     s.role_cache.assign(s.n, State::kNoCachedRole);
     s.region_cache.assign(s.n, State::kNoCachedRegion);
     s.in_g.reset(s.n);
+    s.failed2.reset(s.n);
   }
   s.interior.resize(s.n);  // set by expand_again before it is read
   s.scratch_at_rest = false;  // segment_cupec sets it again when it finishes

@@ -137,6 +137,8 @@ struct State {
   StampSet visited, queued_seg;
   /// G of the ExpandSegment step running (Alg. 2 line 5); empty between steps (at rest).
   FlagSet in_g;
+  /// ExpandSegment's growth of G: the vertices of F' found to fail criterion (2) (at rest: empty).
+  FlagSet failed2;
   StampMap<int32_t> comp, dist, parent;
   /// cut_component's wave (0-1 BFS over triangles t = 2 * cell + lower): distance and parent
   /// of each triangle reached, in one entry (one load per lookup).
@@ -160,7 +162,7 @@ struct State {
   /// (bit 2), filled for the vertices in cut_touched and reset to kNoCachedRole after the cut.
   std::vector<uint8_t> role_cache;
   std::vector<int32_t> cut_touched;  ///< cut_component: G_i and its neighbours
-  /// True when cut_mask, he_seen, flow, role_cache, region_cache and in_g are known to be at rest (a segmentation
+  /// True when cut_mask, he_seen, flow, role_cache, region_cache, in_g and failed2 are known to be at rest (a segmentation
   /// with this State finished): init_state then skips refilling them.
   bool scratch_at_rest = false;
   static constexpr uint8_t kNoCachedRole = 0xFF;
