@@ -39,15 +39,6 @@ struct CutRoles {
     const uint8_t c = s.role_cache[v];
     return c != State::kNoCachedRole ? (c >> 2 & 1) != 0 : compute_side(v);
   }
-  /// Caches role and side of the vertices in `vertices` (cleared by uncache; the cache is
-  /// valid while s.seg, s.in_g and s.comp do not change).
-  void cache(const std::vector<int32_t>& vertices) const {
-    for (int32_t v : vertices)
-      s.role_cache[v] = static_cast<uint8_t>(compute_role(v) | (compute_side(v) ? 4 : 0));
-  }
-  void uncache(const std::vector<int32_t>& vertices) const {
-    for (int32_t v : vertices) s.role_cache[v] = State::kNoCachedRole;
-  }
   /// Cut cost of edge (a, b): 0 when the separation plane separates its ends, else 1.
   int cost(int a, int b) const { return side(a) != side(b) ? 0 : 1; }
 };
