@@ -62,7 +62,6 @@ Segmentation segment_cupec(const Exec& exec, const Scan& scan, const Mesh& mesh,
   for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
 
   double grow_ms = 0.0, expand_ms = 0.0;
-  std::vector<int32_t>& members = s.list_a;
   std::vector<int32_t>& frontier = s.list_f;  // the members next to earlier segments
   for (int32_t seed : order) {  // Alg. 1 lines 4-12: until no points are left in A
     if (s.seg[seed] != 0) continue;
@@ -70,7 +69,7 @@ Segmentation segment_cupec(const Exec& exec, const Scan& scan, const Mesh& mesh,
     s.planes.emplace_back();
     s.size.push_back(0);
     auto tg = clock::now();
-    cupec::grow_segment(s, seed, id, members, frontier);  // lines 6-7; line 10 (s.seg != 0 leaves A)
+    cupec::grow_segment(s, seed, id, frontier);  // lines 6-7; line 10 (s.seg != 0 leaves A)
     grow_ms += ms_since(tg);
     if (params.expand && s.size[id] >= params.expand_min_size) {
       auto te = clock::now();
@@ -95,35 +94,79 @@ Segmentation segment_cupec(const Exec& exec, const Scan& scan, const Mesh& mesh,
   std::vector<int32_t>& dense = s.dense;
   count.assign(ids + 1, 0);
   dense.assign(ids, 0);
-  for (size_t v = 0; v < s.n; ++v) ++count[s.seg[v]];
+  // One pass over the vertices counts each segment's points and sums State::fit's moments of
+  // them in ascending vertex order, relative to its first (lowest) vertex: the sums State::fit
+  // forms from the segment's vertex list in ascending order, so the same fit, to the last bit.
+  // The sums of the segment the current run of vertices belongs to stay in registers.
+  std::vector<cupec::SegmentSums>& sums = s.final_sums;
+  if (sums.size() < ids) sums.resize(ids);
+  {
+    const int32_t* seg = s.seg.data();
+    const float* xyz = s.xyz;
+    int32_t* cnt = count.data();
+    int32_t cur = 0, c = 0;  // the segment of the current run and its count so far (0: A)
+    double ox = 0, oy = 0, oz = 0;  // its origin and sums
+    double a0 = 0, a1 = 0, a2 = 0, a3 = 0, a4 = 0, a5 = 0, a6 = 0, a7 = 0, a8 = 0;
+    for (size_t v = 0; v < s.n; ++v) {
+      const int32_t id = seg[v];
+      const float* q = xyz + 3 * v;
+      if (id != cur) {  // a new run: put the last one's count and sums back, take this one's
+        cnt[cur] = c;
+        if (cur > 0)
+          sums[cur] = cupec::SegmentSums{{ox, oy, oz}, {{a0, a1, a2, a3, a4, a5, a6, a7, a8}}};
+        cur = id;
+        c = cnt[id];
+        if (id > 0 && c == 0) {  // the segment's first vertex: its origin
+          ox = q[0];
+          oy = q[1];
+          oz = q[2];
+          a0 = a1 = a2 = a3 = a4 = a5 = a6 = a7 = a8 = 0;
+        } else if (id > 0) {
+          const cupec::SegmentSums& t = sums[id];
+          ox = t.origin[0];
+          oy = t.origin[1];
+          oz = t.origin[2];
+          a0 = t.m.s[0], a1 = t.m.s[1], a2 = t.m.s[2], a3 = t.m.s[3], a4 = t.m.s[4];
+          a5 = t.m.s[5], a6 = t.m.s[6], a7 = t.m.s[7], a8 = t.m.s[8];
+        }
+      }
+      ++c;
+      if (cur <= 0) continue;
+      const double x = static_cast<double>(q[0]) - ox, y = static_cast<double>(q[1]) - oy,
+                   z = static_cast<double>(q[2]) - oz;
+      a0 += x;
+      a1 += y;
+      a2 += z;
+      a3 += x * x;
+      a4 += x * y;
+      a5 += x * z;
+      a6 += y * y;
+      a7 += y * z;
+      a8 += z * z;
+    }
+    cnt[cur] = c;
+    if (cur > 0) sums[cur] = cupec::SegmentSums{{ox, oy, oz}, {{a0, a1, a2, a3, a4, a5, a6, a7, a8}}};
+  }
   int32_t k = 0;
   for (size_t id = 1; id < ids; ++id)
     if (count[id] >= params.min_size) dense[id] = ++k;
-  out.label.assign(s.n, 0);
-  // Counting sort of the kept vertices by dense label, for the per-segment fits.
-  std::vector<int32_t> offset(static_cast<size_t>(k) + 2, 0);
+  out.label.resize(s.n);
   for (size_t v = 0; v < s.n; ++v) {
-    const int32_t d = s.seg[v] > 0 ? dense[s.seg[v]] : 0;
-    out.label[v] = d;
-    if (d > 0) ++offset[d + 1];
+    const int32_t id = s.seg[v];
+    out.label[v] = id > 0 ? dense[id] : 0;
   }
-  for (int32_t i = 1; i <= k; ++i) offset[i + 1] += offset[i];
-  std::vector<int32_t>& sorted = s.sorted;
-  sorted.resize(static_cast<size_t>(offset[k + 1]));
-  std::vector<int32_t> fill(offset.begin(), offset.end());
-  for (size_t v = 0; v < s.n; ++v)
-    if (out.label[v] > 0) sorted[fill[out.label[v]]++] = static_cast<int32_t>(v);
   out.planes.resize(static_cast<size_t>(k));
   const bool have_last_fit = s.last_fit.size() == ids;  // expand_again ran (expand_segment.cpp)
   for (size_t id = 1; id < ids; ++id) {
     if (dense[id] == 0) continue;
-    const int32_t d = dense[id];
     // A segment untouched since expand_again fitted it has the same points in the same
     // (ascending) order: the same fit, already computed.
+    const cupec::SegmentSums& t = sums[id];
     const PlaneFit f = have_last_fit && s.last_fit[id].ok
                            ? s.last_fit[id]
-                           : s.fit(sorted.data() + offset[d], static_cast<size_t>(offset[d + 1] - offset[d]));
-    out.planes[d - 1] = f.ok ? f.plane : s.planes[id];
+                           : s.fit_sums(Eigen::Vector3d(t.origin[0], t.origin[1], t.origin[2]),
+                                        static_cast<size_t>(count[id]), t.m);
+    out.planes[dense[id] - 1] = f.ok ? f.plane : s.planes[id];
   }
   out.stage_ms.emplace_back("cupec fit", ms_since(t0));
   s.scratch_at_rest = true;  // every stage left its scratch at rest (state.hpp)

@@ -10,11 +10,10 @@ namespace dualmap::cupec {
 /// Grows segment `id` from vertex `seed` (usable, unassigned): Alg. 1 lines 6-7, then the
 /// least-squares refits (see region_growing.cpp). Only vertices with s.seg == 0 are considered
 /// (line 7: "only the points which are not already assigned to a previously created segment").
-/// On return the vertices are labelled id in s.seg, listed in `members` (seed first), and
-/// s.planes[id] / s.size[id] are set. s.planes and s.size must already have an entry for id.
-/// `frontier` gets the members with a mesh neighbour in an earlier segment, in members' order
-/// (what expand_segment needs). Neither may be s.list_c or s.list_g (used inside).
-void grow_segment(State& s, int seed, int32_t id, std::vector<int32_t>& members,
-                  std::vector<int32_t>& frontier);
+/// On return the vertices are labelled id in s.seg and s.planes[id] / s.size[id] are set.
+/// s.planes and s.size must already have an entry for id. `frontier` gets the segment's
+/// vertices with a mesh neighbour in an earlier segment, in breadth-first order from the seed
+/// (what expand_segment needs).
+void grow_segment(State& s, int seed, int32_t id, std::vector<int32_t>& frontier);
 
 }  // namespace dualmap::cupec

@@ -8,6 +8,23 @@
 
 namespace dualmap::cupec {
 
+namespace {
+
+/// State::fit's plane from its sums (`origin`: the first point; `viewpoint`: State::viewpoint).
+inline PlaneFit fit_moments(const Eigen::Vector3d& viewpoint, const Eigen::Vector3d& origin,
+                            size_t count, const MomentSums& sums) {
+  const double* m9 = sums.s;
+  PlaneMoments m;
+  m.count = count;
+  m.sum = Eigen::Vector3d(m9[0], m9[1], m9[2]);
+  m.outer << m9[3], m9[4], m9[5], m9[4], m9[6], m9[7], m9[5], m9[7], m9[8];
+  PlaneFit f = fit_plane(m, viewpoint - origin - m.centroid());
+  if (f.ok) f.plane.d += f.plane.n.dot(origin);
+  return f;
+}
+
+}  // namespace
+
 PlaneFit State::fit(const int32_t* vertices, size_t count) const {
   // Moments relative to the first point keep the covariance exact for far-away coordinates.
   // PlaneMoments::add's sums, spelled out: the six distinct products of p p^T (the other three
@@ -30,14 +47,12 @@ PlaneFit State::fit(const int32_t* vertices, size_t count) const {
     yz += y * z;
     zz += z * z;
   }
-  PlaneMoments m;
-  m.count = count;
-  m.sum = Eigen::Vector3d(sx, sy, sz);
-  m.outer << xx, xy, xz, xy, yy, yz, xz, yz, zz;
-  const Eigen::Vector3d origin(ox, oy, oz);
-  PlaneFit f = fit_plane(m, viewpoint - origin - m.centroid());
-  if (f.ok) f.plane.d += f.plane.n.dot(origin);
-  return f;
+  return fit_moments(viewpoint, Eigen::Vector3d(ox, oy, oz), count,
+                     MomentSums{{sx, sy, sz, xx, xy, xz, yy, yz, zz}});
+}
+
+PlaneFit State::fit_sums(const Eigen::Vector3d& origin, size_t count, const MomentSums& sums) const {
+  return fit_moments(viewpoint, origin, count, sums);
 }
 
 namespace {
@@ -159,6 +174,9 @@ void init_state(State& s, const Exec& exec, const Scan& scan, const Mesh& mesh,
   s.size.assign(1, 0);
   s.last_fit.clear();
   s.queue.clear();
+  for (auto* list : {&s.grow_members[0], &s.grow_members[1], &s.grow_frontier[0], &s.grow_frontier[1],
+                     &s.grow_rejected})
+    list->reserve(s.n);
   s.visited.resize(s.n);
   s.queued_seg.resize(s.n + 1);  // segment ids are at most n
   s.link_head.resize(s.n + 1);

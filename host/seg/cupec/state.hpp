@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "host/core/plane.hpp"
@@ -94,6 +95,35 @@ class StampMap {
   uint32_t epoch_ = 1;
 };
 
+/// The nine sums State::fit accumulates, in its order: x, y, z, xx, xy, xz, yy, yz, zz of the
+/// points relative to the first one (metres, metres^2).
+struct MomentSums {
+  double s[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+};
+
+/// A list of int32 entries whose memory is not filled when it grows (its owner writes every
+/// entry before reading it): no first-touch cost for pages a call never uses.
+class RawList {
+ public:
+  /// Makes room for n entries (their values are unspecified); keeps the memory when it has it.
+  void reserve(size_t n) {
+    if (capacity_ >= n) return;
+    data_.reset(new int32_t[n]);
+    capacity_ = n;
+  }
+  int32_t* data() { return data_.get(); }
+
+ private:
+  std::unique_ptr<int32_t[]> data_;
+  size_t capacity_ = 0;
+};
+
+/// A point set's MomentSums with the origin they are relative to (its first point, metres).
+struct SegmentSums {
+  double origin[3] = {0, 0, 0};
+  MomentSums m;
+};
+
 /// Everything the stages share. Vertex v is grid point v = r * cols + c.
 struct State {
   int rows = 0, cols = 0;
@@ -126,7 +156,12 @@ struct State {
   // Scratch, reused by every call of every stage.
   std::vector<int32_t> queue, list_a, list_b, list_c, list_d, list_e, list_f, list_g, list_h;
   std::vector<int32_t> order, count, dense, sorted;  ///< segment_cupec's seed order and labels
+  std::vector<SegmentSums> final_sums;  ///< segment_cupec's final fits: per segment id
   std::vector<int32_t> uf, uf_count;              ///< union-find scratch (Connect)
+  /// grow_segment's lists (region_growing.cpp), room for n entries each:
+  /// the members and the frontier of two passes (the segment so far and a regrowth), and the
+  /// vertices a pass rejected.
+  RawList grow_members[2], grow_frontier[2], grow_rejected;
   struct Link { int32_t length, a, b; };           ///< a candidate MST edge (Connect)
   std::vector<Link> links;
   struct Reach { int32_t comp, dist, parent; };    ///< Connect's BFS through G, per vertex
@@ -189,6 +224,9 @@ struct State {
   }
   /// Least-squares plane of the given vertices, oriented toward the sensor.
   PlaneFit fit(const int32_t* vertices, size_t count) const;
+  /// fit() from its sums: `count` points whose first one is `origin` (a fit of the same points
+  /// in the same order gives the same bits).
+  PlaneFit fit_sums(const Eigen::Vector3d& origin, size_t count, const MomentSums& sums) const;
   PlaneFit fit(const std::vector<int32_t>& vertices) const { return fit(vertices.data(), vertices.size()); }
 };
 

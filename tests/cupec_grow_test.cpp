@@ -1,0 +1,167 @@
+// Alg. 1's region growing (grow_segment) against the straightforward code it replaced: each
+// pass a breadth-first search over std::vectors, the fits by State::fit of the member lists,
+// the normal agreement by a separate loop. The fast grow_segment (one pass sums its own fit
+// moments and normals) must give the same segment: labels, plane bits, size and frontier list,
+// for every seed of a whole Alg. 1 run, with and without the normal test on regrowth and with
+// a range-proportional tolerance.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <numeric>
+#include <random>
+#include <utility>
+
+#include "host/seg/cupec/region_growing.hpp"
+#include "host/seg/cupec/state.hpp"
+#include "host/sim/builtin_scenes.hpp"
+#include "host/sim/ray_scene.hpp"
+#include "host/sim/scanner.hpp"
+#include "host/sim/scene.hpp"
+#include "kernels/mesh.hpp"
+#include "kernels/normals.hpp"
+
+namespace dualmap {
+namespace {
+
+using cupec::State;
+
+/// One breadth-first pass as first written (std::vector lists, State::criterion2/3).
+void reference_pass(State& s, int seed, const Plane& plane, bool normal_test,
+                    std::vector<int32_t>& out, std::vector<int32_t>& frontier) {
+  out.clear();
+  frontier.clear();
+  std::vector<int32_t> rejected;
+  s.seg[seed] = State::kGrowing;
+  out.push_back(seed);
+  for (size_t head = 0; head < out.size(); ++head) {
+    const int v = out[head];
+    bool touches_other = false;
+    s.for_each_neighbour(v, [&](int u, int) {
+      const int32_t su = s.seg[u];
+      if (su != 0) {
+        touches_other |= su > 0;
+        return;
+      }
+      if (!s.criterion2(plane, u) || (normal_test && !s.criterion3(plane, u))) {
+        s.seg[u] = State::kRejected;
+        rejected.push_back(u);
+        return;
+      }
+      s.seg[u] = State::kGrowing;
+      out.push_back(u);
+    });
+    if (touches_other) frontier.push_back(v);
+  }
+  for (int32_t v : out) s.seg[v] = 0;
+  for (int32_t v : rejected) s.seg[v] = 0;
+}
+
+/// grow_segment as first written.
+void reference_grow(State& s, int seed, int32_t id, std::vector<int32_t>& frontier) {
+  Plane plane;
+  plane.n = s.normal(seed).normalized();
+  plane.d = plane.n.dot(s.point(seed));
+  std::vector<int32_t> members, trial, trial_frontier;
+  reference_pass(s, seed, plane, true, members, frontier);
+  PlaneFit members_fit;
+  bool fitted = false;
+  for (int round = 0; round < s.params.refits && members.size() >= 3; ++round) {
+    const PlaneFit f = s.fit(members);
+    members_fit = f;
+    fitted = true;
+    if (!f.ok) break;
+    reference_pass(s, seed, f.plane, s.params.regrow_normal_test, trial, trial_frontier);
+    if (trial.size() < members.size()) break;
+    if (s.params.regrow_normal_agreement > 0) {
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      for (int32_t v : trial) mean += s.normal(v);
+      if (mean.norm() > 0) mean.normalize();
+      if ((mean - f.plane.n).norm() > s.params.regrow_normal_agreement * s.params.sigma_n) break;
+    }
+    const bool grew = trial.size() > members.size();
+    std::swap(members, trial);
+    std::swap(frontier, trial_frontier);
+    fitted = false;
+    plane = f.plane;
+    if (!grew) break;
+  }
+  if (members.size() >= 3) {
+    const PlaneFit f = fitted ? members_fit : s.fit(members);
+    if (f.ok) plane = f.plane;
+  }
+  for (int32_t v : members) s.seg[v] = id;
+  s.planes[id] = plane;
+  s.size[id] = static_cast<int32_t>(members.size());
+}
+
+Scan sim_scan(const char* scene) {
+  const sim::SceneDesc desc = sim::builtin_scene(scene, 1);
+  sim::ScannerConfig cfg;
+  cfg.seed = 1;
+  const sim::RayScene rays(sim::triangulate_scene(desc));
+  return sim::simulate_scan(rays, cfg, sim::sensor_pose(desc.sensor.position, desc.sensor.yaw_deg));
+}
+
+/// Alg. 1 without ExpandSegment on two States, seeds in a fixed random order: the fast and
+/// the reference grow_segment must agree segment by segment. Returns the segments grown.
+int compare_runs(const Scan& scan, const CupecParams& p) {
+  const Exec e{Backend::Serial, 1};
+  const Mesh mesh = build_mesh(e, scan);
+  const Normals normals = estimate_normals(e, scan, mesh);
+  State fast, ref;
+  cupec::init_state(fast, e, scan, mesh, normals, p);
+  cupec::init_state(ref, e, scan, mesh, normals, p);
+  std::vector<int32_t> order;
+  for (size_t v = 0; v < fast.n; ++v)
+    if (fast.usable[v]) order.push_back(static_cast<int32_t>(v));
+  std::shuffle(order.begin(), order.end(), std::mt19937(7));
+  std::vector<int32_t> fast_frontier, ref_frontier;
+  int grown = 0, large = 0;
+  for (int32_t seed : order) {
+    if (fast.seg[seed] != 0) {
+      EXPECT_NE(ref.seg[seed], 0);
+      continue;
+    }
+    const int32_t id = static_cast<int32_t>(fast.planes.size());
+    for (State* s : {&fast, &ref}) {
+      s->planes.emplace_back();
+      s->size.push_back(0);
+    }
+    cupec::grow_segment(fast, seed, id, fast_frontier);
+    reference_grow(ref, seed, id, ref_frontier);
+    ++grown;
+    large += fast.size[id] >= 100;
+    EXPECT_EQ(fast.size[id], ref.size[id]) << "segment " << id;
+    EXPECT_EQ(fast.planes[id].n, ref.planes[id].n) << "segment " << id;
+    EXPECT_EQ(fast.planes[id].d, ref.planes[id].d) << "segment " << id;
+    EXPECT_EQ(fast_frontier, ref_frontier) << "segment " << id;
+    if (::testing::Test::HasFailure()) break;
+  }
+  EXPECT_EQ(fast.seg, ref.seg);
+  EXPECT_GT(large, 3);
+  return grown;
+}
+
+TEST(CupecGrow, SameSegmentsAsTheStraightforwardCode) {
+  for (const char* scene : {"office", "polyhedra"}) {
+    CupecParams p;
+    p.sigma_p = 0.015;
+    EXPECT_GT(compare_runs(sim_scan(scene), p), 20) << scene;
+  }
+}
+
+TEST(CupecGrow, SameSegmentsWithNormalTestAndRangeTolerance) {
+  CupecParams p;
+  p.sigma_p = 0.01;
+  p.sigma_p_per_m = 0.002;  // tol[v] per vertex, not tol_uniform
+  p.regrow_normal_test = true;
+  p.refits = 3;
+  EXPECT_GT(compare_runs(sim_scan("office"), p), 20);
+  CupecParams q;
+  q.sigma_p = 0.015;
+  q.regrow_normal_agreement = 0;  // no normal sums
+  EXPECT_GT(compare_runs(sim_scan("polyhedra"), q), 20);
+}
+
+}  // namespace
+}  // namespace dualmap
