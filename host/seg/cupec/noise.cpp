@@ -149,25 +149,47 @@ int residual_row8(const SoaRow& up, const SoaRow& mid, const SoaRow& down, const
   return c;
 }
 
-/// The k-th smallest (0-based) of m non-negative finite floats, by radix selection on their
-/// bit patterns (for non-negative floats the unsigned order is the numeric order): exactly
-/// std::nth_element's element, in three counting passes.
-float kth_smallest(std::vector<uint32_t>& bits, size_t m, size_t k) {
-  uint32_t prefix = 0, prefix_mask = 0;
-  const int digit_bits[3] = {11, 11, 10};
-  int shift = 32;
+/// The k-th smallest (0-based) of the finite floats among res[0, n) (all non-negative), by
+/// radix selection on their bit patterns (for non-negative floats the unsigned order is the
+/// numeric order): exactly std::nth_element's element, in three counting passes of 11, 11 and
+/// 10 bits. The first pass also gathers the finite values into `bits` (returning their count
+/// in `m`), and each later pass keeps only the values of the chosen bucket at the front of
+/// `bits`, so it reads those alone. Returns the (m / 2)-th, the median.
+float median_of_finite(const float* res, size_t n, std::vector<uint32_t>& bits, size_t& m) {
   uint32_t hist[2048];
-  for (int pass = 0; pass < 3; ++pass) {
-    shift -= digit_bits[pass];
-    const uint32_t digits = 1u << digit_bits[pass];
-    std::memset(hist, 0, sizeof hist);
-    for (size_t i = 0; i < m; ++i)
-      if ((bits[i] & prefix_mask) == prefix) ++hist[(bits[i] >> shift) & (digits - 1)];
-    uint32_t d = 0;
-    while (k >= hist[d]) k -= hist[d++];
-    prefix |= d << shift;
-    prefix_mask |= (digits - 1) << shift;
+  std::memset(hist, 0, sizeof hist);
+  m = 0;
+  for (size_t v = 0; v < n; ++v) {
+    if (!std::isfinite(res[v])) continue;
+    uint32_t b;
+    std::memcpy(&b, &res[v], sizeof b);
+    bits[m++] = b;
+    ++hist[b >> 21];
   }
+  if (m < 10) return 0.0f;
+  size_t k = m / 2;
+  uint32_t d = 0;
+  while (k >= hist[d]) k -= hist[d++];
+  uint32_t prefix = d << 21;
+  // Second digit (bits 10-20) over the values whose top 11 bits are `prefix`'s.
+  std::memset(hist, 0, sizeof hist);
+  size_t kept = 0;
+  for (size_t i = 0; i < m; ++i) {
+    const uint32_t b = bits[i];
+    if ((b >> 21) != (prefix >> 21)) continue;
+    bits[kept++] = b;
+    ++hist[(b >> 10) & 2047u];
+  }
+  d = 0;
+  while (k >= hist[d]) k -= hist[d++];
+  prefix |= d << 10;
+  // Last digit (bits 0-9).
+  std::memset(hist, 0, 1024 * sizeof hist[0]);
+  for (size_t i = 0; i < kept; ++i)
+    if ((bits[i] >> 10) == (prefix >> 10)) ++hist[bits[i] & 1023u];
+  d = 0;
+  while (k >= hist[d]) k -= hist[d++];
+  prefix |= d;
   float out;
   std::memcpy(&out, &prefix, sizeof out);
   return out;
@@ -228,10 +250,9 @@ double estimate_noise(const Exec& exec, const Scan& scan, const Mesh& mesh,
   // Compaction and the median are serial: identical on every back-end.
   if (bits.size() < n) bits.resize(n);
   size_t m = 0;
-  for (size_t v = 0; v < n; ++v)
-    if (std::isfinite(out[v])) std::memcpy(&bits[m++], &out[v], sizeof(float));
+  const float median = median_of_finite(out, n, bits, m);
   if (m < 10) return 0.0;
-  return kth_smallest(bits, m, m / 2) / 0.954;
+  return median / 0.954;
 }
 
 }  // namespace dualmap
