@@ -165,3 +165,60 @@ TEST(CupecGrow, SameSegmentsWithNormalTestAndRangeTolerance) {
 
 }  // namespace
 }  // namespace dualmap
+
+namespace dualmap {
+namespace {
+
+// init_state's wedge bits (branch-free inside the grid) against the per-vertex bounds tests
+// they replaced, on a simulated scan and on small grids down to 1 x 1.
+TEST(CupecGrow, WedgesAsTheStraightforwardLoop) {
+  std::vector<Scan> scans{sim_scan("office")};
+  std::mt19937 rng(3);
+  for (int rows : {1, 2, 3, 4, 7})
+    for (int cols : {1, 2, 3, 4, 9}) {
+      Scan s;
+      s.rows = rows;
+      s.cols = cols;
+      s.xyz.resize(3 * s.size());
+      for (size_t i = 0; i < s.size(); ++i) {  // a bumpy plane: most triangles kept
+        s.xyz[3 * i] = static_cast<float>(i % cols) * 0.01f;
+        s.xyz[3 * i + 1] = static_cast<float>(i / cols) * 0.01f;
+        s.xyz[3 * i + 2] = 1.0f + 0.001f * static_cast<float>(rng() % 5);
+      }
+      scans.push_back(s);
+    }
+  const Exec e{Backend::Tbb, 2};
+  for (const Scan& scan : scans) {
+    const Mesh mesh = build_mesh(e, scan);
+    const Normals normals = estimate_normals(e, scan, mesh);
+    CupecParams p;
+    p.sigma_p = 0.01;
+    State s;
+    cupec::init_state(s, e, scan, mesh, normals, p);
+    const int rows = scan.rows, cols = scan.cols;
+    constexpr int kCell[6][2] = {{0, 0}, {0, 0}, {0, -1}, {-1, -1}, {-1, -1}, {-1, 0}};
+    constexpr uint8_t kFlag[6] = {kTriUpper, kTriLower, kTriUpper, kTriLower, kTriUpper, kTriLower};
+    int triangles = 0;
+    for (int r = 0; r < rows; ++r) {
+      for (int c = 0; c < cols; ++c) {
+        uint8_t m = 0;
+        for (int k = 0; k < 6; ++k) {
+          const int rr = r + kCell[k][0], cc = c + kCell[k][1];
+          if (rr < 0 || cc < 0 || rr >= rows - 1 || cc >= cols - 1) continue;
+          if (mesh.tri[rr * cols + cc] & kFlag[k]) m |= static_cast<uint8_t>(1u << k);
+        }
+        triangles += __builtin_popcount(m);
+        if (c == 0) m |= State::kFirstColumn;
+        if (c >= cols - 2) m |= State::kLastCellColumn;
+        ASSERT_EQ(s.wedges[static_cast<size_t>(r) * cols + c], m)
+            << rows << " x " << cols << " at " << r << ", " << c;
+      }
+    }
+    if (rows == 7 && cols == 9) {
+      EXPECT_GT(triangles, 100);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace dualmap

@@ -194,18 +194,39 @@ void init_state(State& s, const Exec& exec, const Scan& scan, const Mesh& mesh,
   detail::for_each_row_block(exec, rows, cols, [&](int r0, int r1) {
     constexpr int kCell[6][2] = {{0, 0}, {0, 0}, {0, -1}, {-1, -1}, {-1, -1}, {-1, 0}};
     constexpr uint8_t kFlag[6] = {kTriUpper, kTriLower, kTriUpper, kTriLower, kTriUpper, kTriLower};
-    for (int r = r0; r < r1; ++r)
-      for (int c = 0; c < cols; ++c) {
-        uint8_t m = 0;
-        for (int k = 0; k < 6; ++k) {
-          const int rr = r + kCell[k][0], cc = c + kCell[k][1];
-          if (rr < 0 || cc < 0 || rr >= rows - 1 || cc >= cols - 1) continue;
-          if (tri[rr * cols + cc] & kFlag[k]) m |= static_cast<uint8_t>(1u << k);
-        }
-        if (c == 0) m |= State::kFirstColumn;
-        if (c >= cols - 2) m |= State::kLastCellColumn;
-        s.wedges[static_cast<size_t>(r) * cols + c] = m;
+    auto checked = [&](int r, int c) {  // any vertex, with the bounds tests
+      uint8_t m = 0;
+      for (int k = 0; k < 6; ++k) {
+        const int rr = r + kCell[k][0], cc = c + kCell[k][1];
+        if (rr < 0 || cc < 0 || rr >= rows - 1 || cc >= cols - 1) continue;
+        if (tri[rr * cols + cc] & kFlag[k]) m |= static_cast<uint8_t>(1u << k);
       }
+      if (c == 0) m |= State::kFirstColumn;
+      if (c >= cols - 2) m |= State::kLastCellColumn;
+      return m;
+    };
+    for (int r = r0; r < r1; ++r) {
+      uint8_t* out = s.wedges.data() + static_cast<size_t>(r) * cols;
+      if (r == 0 || r + 1 >= rows || cols < 3) {
+        for (int c = 0; c < cols; ++c) out[c] = checked(r, c);
+        continue;
+      }
+      // 1 <= r <= rows - 2, 1 <= c <= cols - 2: all four cells lie in the grid, the same bits
+      // without a branch (kTriUpper = 1, kTriLower = 2).
+      out[0] = checked(r, 0);
+      const uint8_t* here = tri + static_cast<size_t>(r) * cols;  // cells (r, c)
+      const uint8_t* above = here - cols;                           // cells (r - 1, c)
+      for (int c = 1; c <= cols - 2; ++c) {
+        const unsigned m = (here[c] & 3u) |                 // wedges 0, 1: upper, lower (r, c)
+                           (here[c - 1] & 1u) << 2 |        // 2: upper (r, c - 1)
+                           (above[c - 1] >> 1 & 1u) << 3 |  // 3: lower (r - 1, c - 1)
+                           (above[c - 1] & 1u) << 4 |       // 4: upper (r - 1, c - 1)
+                           (above[c] >> 1 & 1u) << 5;       // 5: lower (r - 1, c)
+        out[c] = static_cast<uint8_t>(m);
+      }
+      out[cols - 2] |= State::kLastCellColumn;
+      out[cols - 1] = checked(r, cols - 1);
+    }
   });
   // Scratch every stage returns to its rest state (all 0 or empty, role_cache and region_cache 0xFF) before it
   // returns: filled only when the size changes or the last segmentation did not finish.
