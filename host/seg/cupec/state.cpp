@@ -1,6 +1,7 @@
 #include "host/seg/cupec/state.hpp"
 
 #include <atomic>
+#include <cfloat>
 #include <cmath>
 
 #include "host/core/error.hpp"
@@ -59,24 +60,36 @@ namespace {
 
 /// usable[v] (point and normal finite) and tol[v] (criterion (2) threshold, metres; 0 when not
 /// usable) for v in [v0, v1). Branch-free so that it runs several vertices at a time. Returns
-/// whether every usable vertex's tol equals `uniform`.
+/// whether every usable vertex's tol equals `uniform`. kRange false (per_m == 0): the range
+/// term per_m * range is 0 for a finite range and NaN for an infinite one (a squared distance
+/// over FLT_MAX), so t is sigma_p or NaN, told by the squared distance alone: the same
+/// thresholds without the square root, which keeps GCC from vectorising the loop (errno).
+template <bool kRange>
 bool usable_and_tol(const float* xyz, const float* nrm, const Eigen::Vector3f& vp, double sigma_p,
                     double per_m, float uniform, size_t v0, size_t v1, uint8_t* __restrict usable,
                     float* __restrict tol) {
-  bool all_uniform = true;
+  unsigned all_uniform = 1;
+  const float t_flat = static_cast<float>(sigma_p);
   for (size_t v = v0; v < v1; ++v) {
     const float* q = xyz + 3 * v;
     const float* nv = nrm + 3 * v;
-    const bool ok = std::isfinite(q[0]) & std::isfinite(q[1]) & std::isfinite(q[2]) &
-                    std::isfinite(nv[0]) & std::isfinite(nv[1]) & std::isfinite(nv[2]);
-    usable[v] = ok;
-    const float dx = q[0] - vp.x(), dy = q[1] - vp.y(), dz = q[2] - vp.z();
-    const float range = std::sqrt(dx * dx + dy * dy + dz * dz);
-    const float t = static_cast<float>(sigma_p + per_m * range);
+    const float x = q[0], y = q[1], z = q[2], a = nv[0], b = nv[1], c = nv[2];
+    // Finite: |value| <= FLT_MAX (false for inf and NaN), as std::isfinite.
+    const unsigned ok = (std::fabs(x) <= FLT_MAX) & (std::fabs(y) <= FLT_MAX) & (std::fabs(z) <= FLT_MAX) &
+                        (std::fabs(a) <= FLT_MAX) & (std::fabs(b) <= FLT_MAX) & (std::fabs(c) <= FLT_MAX);
+    usable[v] = static_cast<uint8_t>(ok);
+    const float dx = x - vp.x(), dy = y - vp.y(), dz = z - vp.z();
+    const float range2 = dx * dx + dy * dy + dz * dz;
+    float t;
+    if constexpr (kRange) {
+      t = static_cast<float>(sigma_p + per_m * std::sqrt(range2));
+    } else {
+      t = range2 <= FLT_MAX ? t_flat : NAN;  // NaN range2 only where !ok (tol 0 below)
+    }
     tol[v] = ok ? t : 0.0f;
-    all_uniform &= !ok || t == uniform;
+    all_uniform &= (ok ^ 1u) | static_cast<unsigned>(t == uniform);
   }
-  return all_uniform;
+  return all_uniform != 0;
 }
 
 }  // namespace
@@ -118,8 +131,9 @@ void init_state(State& s, const Exec& exec, const Scan& scan, const Mesh& mesh,
   std::atomic<bool> all_uniform{p.sigma_p_per_m == 0};
   detail::for_each_row_block(exec, s.rows, s.cols, [&](int r0, int r1) {
     const size_t v0 = static_cast<size_t>(r0) * s.cols, v1 = static_cast<size_t>(r1) * s.cols;
-    if (!usable_and_tol(xyz, nrm, vp, p.sigma_p, p.sigma_p_per_m, uniform, v0, v1,
-                        s.usable.data(), s.tol.data()))
+    const bool flat = p.sigma_p_per_m == 0;
+    if (!(flat ? usable_and_tol<false> : usable_and_tol<true>)(
+            xyz, nrm, vp, p.sigma_p, p.sigma_p_per_m, uniform, v0, v1, s.usable.data(), s.tol.data()))
       all_uniform.store(false, std::memory_order_relaxed);
   });
   s.tol_uniform = all_uniform.load() ? uniform : NAN;
@@ -216,13 +230,15 @@ void init_state(State& s, const Exec& exec, const Scan& scan, const Mesh& mesh,
       out[0] = checked(r, 0);
       const uint8_t* here = tri + static_cast<size_t>(r) * cols;  // cells (r, c)
       const uint8_t* above = here - cols;                           // cells (r - 1, c)
-      for (int c = 1; c <= cols - 2; ++c) {
+      uint8_t* __restrict row_out = out;
+      const int c_end = cols - 1;
+      for (int c = 1; c < c_end; ++c) {
         const unsigned m = (here[c] & 3u) |                 // wedges 0, 1: upper, lower (r, c)
                            (here[c - 1] & 1u) << 2 |        // 2: upper (r, c - 1)
                            (above[c - 1] >> 1 & 1u) << 3 |  // 3: lower (r - 1, c - 1)
                            (above[c - 1] & 1u) << 4 |       // 4: upper (r - 1, c - 1)
                            (above[c] >> 1 & 1u) << 5;       // 5: lower (r - 1, c)
-        out[c] = static_cast<uint8_t>(m);
+        row_out[c] = static_cast<uint8_t>(m);
       }
       out[cols - 2] |= State::kLastCellColumn;
       out[cols - 1] = checked(r, cols - 1);
