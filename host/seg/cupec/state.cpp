@@ -1,12 +1,30 @@
 #include "host/seg/cupec/state.hpp"
 
 #include <atomic>
+#include <cfloat>
 #include <cmath>
 
 #include "host/core/error.hpp"
 #include "kernels/grid_loop.hpp"
 
 namespace dualmap::cupec {
+
+namespace {
+
+/// State::fit's plane from its sums (`origin`: the first point; `viewpoint`: State::viewpoint).
+inline PlaneFit fit_moments(const Eigen::Vector3d& viewpoint, const Eigen::Vector3d& origin,
+                            size_t count, const MomentSums& sums) {
+  const double* m9 = sums.s;
+  PlaneMoments m;
+  m.count = count;
+  m.sum = Eigen::Vector3d(m9[0], m9[1], m9[2]);
+  m.outer << m9[3], m9[4], m9[5], m9[4], m9[6], m9[7], m9[5], m9[7], m9[8];
+  PlaneFit f = fit_plane(m, viewpoint - origin - m.centroid());
+  if (f.ok) f.plane.d += f.plane.n.dot(origin);
+  return f;
+}
+
+}  // namespace
 
 PlaneFit State::fit(const int32_t* vertices, size_t count) const {
   // Moments relative to the first point keep the covariance exact for far-away coordinates.
@@ -30,38 +48,48 @@ PlaneFit State::fit(const int32_t* vertices, size_t count) const {
     yz += y * z;
     zz += z * z;
   }
-  PlaneMoments m;
-  m.count = count;
-  m.sum = Eigen::Vector3d(sx, sy, sz);
-  m.outer << xx, xy, xz, xy, yy, yz, xz, yz, zz;
-  const Eigen::Vector3d origin(ox, oy, oz);
-  PlaneFit f = fit_plane(m, viewpoint - origin - m.centroid());
-  if (f.ok) f.plane.d += f.plane.n.dot(origin);
-  return f;
+  return fit_moments(viewpoint, Eigen::Vector3d(ox, oy, oz), count,
+                     MomentSums{{sx, sy, sz, xx, xy, xz, yy, yz, zz}});
+}
+
+PlaneFit State::fit_sums(const Eigen::Vector3d& origin, size_t count, const MomentSums& sums) const {
+  return fit_moments(viewpoint, origin, count, sums);
 }
 
 namespace {
 
 /// usable[v] (point and normal finite) and tol[v] (criterion (2) threshold, metres; 0 when not
 /// usable) for v in [v0, v1). Branch-free so that it runs several vertices at a time. Returns
-/// whether every usable vertex's tol equals `uniform`.
+/// whether every usable vertex's tol equals `uniform`. kRange false (per_m == 0): the range
+/// term per_m * range is 0 for a finite range and NaN for an infinite one (a squared distance
+/// over FLT_MAX), so t is sigma_p or NaN, told by the squared distance alone: the same
+/// thresholds without the square root, which keeps GCC from vectorising the loop (errno).
+template <bool kRange>
 bool usable_and_tol(const float* xyz, const float* nrm, const Eigen::Vector3f& vp, double sigma_p,
                     double per_m, float uniform, size_t v0, size_t v1, uint8_t* __restrict usable,
                     float* __restrict tol) {
-  bool all_uniform = true;
+  unsigned all_uniform = 1;
+  const float t_flat = static_cast<float>(sigma_p);
   for (size_t v = v0; v < v1; ++v) {
     const float* q = xyz + 3 * v;
     const float* nv = nrm + 3 * v;
-    const bool ok = std::isfinite(q[0]) & std::isfinite(q[1]) & std::isfinite(q[2]) &
-                    std::isfinite(nv[0]) & std::isfinite(nv[1]) & std::isfinite(nv[2]);
-    usable[v] = ok;
-    const float dx = q[0] - vp.x(), dy = q[1] - vp.y(), dz = q[2] - vp.z();
-    const float range = std::sqrt(dx * dx + dy * dy + dz * dz);
-    const float t = static_cast<float>(sigma_p + per_m * range);
+    const float x = q[0], y = q[1], z = q[2], a = nv[0], b = nv[1], c = nv[2];
+    // Finite: |value| <= FLT_MAX (false for inf and NaN), as std::isfinite.
+    const unsigned ok = (std::fabs(x) <= FLT_MAX) & (std::fabs(y) <= FLT_MAX) & (std::fabs(z) <= FLT_MAX) &
+                        (std::fabs(a) <= FLT_MAX) & (std::fabs(b) <= FLT_MAX) & (std::fabs(c) <= FLT_MAX);
+    usable[v] = static_cast<uint8_t>(ok);
+    const float dx = x - vp.x(), dy = y - vp.y(), dz = z - vp.z();
+    const float range2 = dx * dx + dy * dy + dz * dz;
+    float t;
+    if constexpr (kRange) {
+      t = static_cast<float>(sigma_p + per_m * std::sqrt(range2));
+    } else {
+      t = range2 <= FLT_MAX ? t_flat : NAN;  // NaN range2 only where !ok (tol 0 below)
+    }
     tol[v] = ok ? t : 0.0f;
-    all_uniform &= !ok || t == uniform;
+    all_uniform &= (ok ^ 1u) | static_cast<unsigned>(t == uniform);
   }
-  return all_uniform;
+  return all_uniform != 0;
 }
 
 }  // namespace
@@ -103,8 +131,9 @@ void init_state(State& s, const Exec& exec, const Scan& scan, const Mesh& mesh,
   std::atomic<bool> all_uniform{p.sigma_p_per_m == 0};
   detail::for_each_row_block(exec, s.rows, s.cols, [&](int r0, int r1) {
     const size_t v0 = static_cast<size_t>(r0) * s.cols, v1 = static_cast<size_t>(r1) * s.cols;
-    if (!usable_and_tol(xyz, nrm, vp, p.sigma_p, p.sigma_p_per_m, uniform, v0, v1,
-                        s.usable.data(), s.tol.data()))
+    const bool flat = p.sigma_p_per_m == 0;
+    if (!(flat ? usable_and_tol<false> : usable_and_tol<true>)(
+            xyz, nrm, vp, p.sigma_p, p.sigma_p_per_m, uniform, v0, v1, s.usable.data(), s.tol.data()))
       all_uniform.store(false, std::memory_order_relaxed);
   });
   s.tol_uniform = all_uniform.load() ? uniform : NAN;
@@ -159,6 +188,9 @@ void init_state(State& s, const Exec& exec, const Scan& scan, const Mesh& mesh,
   s.size.assign(1, 0);
   s.last_fit.clear();
   s.queue.clear();
+  for (auto* list : {&s.grow_members[0], &s.grow_members[1], &s.grow_frontier[0], &s.grow_frontier[1],
+                     &s.grow_rejected})
+    list->reserve(s.n);
   s.visited.resize(s.n);
   s.queued_seg.resize(s.n + 1);  // segment ids are at most n
   s.link_head.resize(s.n + 1);
@@ -173,37 +205,43 @@ void init_state(State& s, const Exec& exec, const Scan& scan, const Mesh& mesh,
   // grid (rows - 1 x cols - 1 cells).
   s.wedges.resize(s.n);
   const uint8_t* tri = s.tri;
-  auto wedges_checked = [&](int r, int c) {  // any vertex, with the bounds tests
+  detail::for_each_row_block(exec, rows, cols, [&](int r0, int r1) {
     constexpr int kCell[6][2] = {{0, 0}, {0, 0}, {0, -1}, {-1, -1}, {-1, -1}, {-1, 0}};
     constexpr uint8_t kFlag[6] = {kTriUpper, kTriLower, kTriUpper, kTriLower, kTriUpper, kTriLower};
-    uint8_t m = 0;
-    for (int k = 0; k < 6; ++k) {
-      const int rr = r + kCell[k][0], cc = c + kCell[k][1];
-      if (rr < 0 || cc < 0 || rr >= rows - 1 || cc >= cols - 1) continue;
-      if (tri[rr * cols + cc] & kFlag[k]) m |= static_cast<uint8_t>(1u << k);
-    }
-    if (c == 0) m |= State::kFirstColumn;
-    if (c >= cols - 2) m |= State::kLastCellColumn;
-    return m;
-  };
-  detail::for_each_row_block(exec, rows, cols, [&](int r0, int r1) {
+    auto checked = [&](int r, int c) {  // any vertex, with the bounds tests
+      uint8_t m = 0;
+      for (int k = 0; k < 6; ++k) {
+        const int rr = r + kCell[k][0], cc = c + kCell[k][1];
+        if (rr < 0 || cc < 0 || rr >= rows - 1 || cc >= cols - 1) continue;
+        if (tri[rr * cols + cc] & kFlag[k]) m |= static_cast<uint8_t>(1u << k);
+      }
+      if (c == 0) m |= State::kFirstColumn;
+      if (c >= cols - 2) m |= State::kLastCellColumn;
+      return m;
+    };
     for (int r = r0; r < r1; ++r) {
-      const int row = r * cols;
-      if (r == 0 || r + 2 >= rows || cols < 4) {
-        for (int c = 0; c < cols; ++c) s.wedges[row + c] = wedges_checked(r, c);
+      uint8_t* out = s.wedges.data() + static_cast<size_t>(r) * cols;
+      if (r == 0 || r + 1 >= rows || cols < 3) {
+        for (int c = 0; c < cols; ++c) out[c] = checked(r, c);
         continue;
       }
-      s.wedges[row] = wedges_checked(r, 0);
-      // Rows 1 .. rows - 3, columns 1 .. cols - 3: the six cells are inside the grid, so the
-      // same bits without a test (cell (r,c) = row + c, the row above at row - cols).
-      const uint8_t *mid = tri + row, *up = tri + row - cols;
-      uint8_t* __restrict out = s.wedges.data() + row;
-      const int c_end = cols - 2;
-      for (int c = 1; c < c_end; ++c)
-        out[c] = static_cast<uint8_t>((mid[c] & kTriUpper ? 1u : 0u) | (mid[c] & kTriLower ? 2u : 0u) |
-                                      (mid[c - 1] & kTriUpper ? 4u : 0u) | (up[c - 1] & kTriLower ? 8u : 0u) |
-                                      (up[c - 1] & kTriUpper ? 16u : 0u) | (up[c] & kTriLower ? 32u : 0u));
-      for (int c = c_end; c < cols; ++c) s.wedges[row + c] = wedges_checked(r, c);
+      // 1 <= r <= rows - 2, 1 <= c <= cols - 2: all four cells lie in the grid, the same bits
+      // without a branch (kTriUpper = 1, kTriLower = 2).
+      out[0] = checked(r, 0);
+      const uint8_t* here = tri + static_cast<size_t>(r) * cols;  // cells (r, c)
+      const uint8_t* above = here - cols;                           // cells (r - 1, c)
+      uint8_t* __restrict row_out = out;
+      const int c_end = cols - 1;
+      for (int c = 1; c < c_end; ++c) {
+        const unsigned m = (here[c] & 3u) |                 // wedges 0, 1: upper, lower (r, c)
+                           (here[c - 1] & 1u) << 2 |        // 2: upper (r, c - 1)
+                           (above[c - 1] >> 1 & 1u) << 3 |  // 3: lower (r - 1, c - 1)
+                           (above[c - 1] & 1u) << 4 |       // 4: upper (r - 1, c - 1)
+                           (above[c] >> 1 & 1u) << 5;       // 5: lower (r - 1, c)
+        row_out[c] = static_cast<uint8_t>(m);
+      }
+      out[cols - 2] |= State::kLastCellColumn;
+      out[cols - 1] = checked(r, cols - 1);
     }
   });
   // Scratch every stage returns to its rest state (all 0 or empty, role_cache and region_cache 0xFF) before it
