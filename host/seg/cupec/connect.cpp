@@ -58,9 +58,10 @@ int connect_components(State& s, int32_t fp, const std::vector<int32_t>& g, bool
     const int32_t label_v = s.comp.get(v, 0);
     int32_t rv = find_root(uf, label_v);
     s.for_each_neighbour(v, [&](int u, int) {
-      if (!in_f2(u)) return;
+      // A labelled vertex is a seed or was queued: in F'' (the F'' test only for the others).
       const int32_t label_u = s.comp.get(u, -1);
       if (label_u < 0) {
+        if (!in_f2(u)) return;
         s.comp.set(u, rv);
         ++pending[rv];
         q.push_back(u);
