@@ -26,10 +26,13 @@ ExpandStats expand_segment(State& s, int32_t f, const std::vector<int32_t>& fron
       const int32_t sg = s.seg[u];
       if (sg <= 0 || sg == f) return;
       if (s.queued_seg.add(sg)) q_seg.push_back(sg);
+      const int32_t tail = s.link_tail.get(sg, -1);
+      // v already ends sg's list (another of its neighbours is in sg): a second entry would
+      // only repeat v's scan in line 5, which adds nothing the first did not.
+      if (tail >= 0 && s.link_v[tail] == v) return;
       const int32_t at = static_cast<int32_t>(s.link_v.size());
       s.link_v.push_back(v);
       s.link_next.push_back(-1);
-      const int32_t tail = s.link_tail.get(sg, -1);
       if (tail < 0) s.link_head.set(sg, at);
       else s.link_next[tail] = at;
       s.link_tail.set(sg, at);
@@ -50,7 +53,6 @@ ExpandStats expand_segment(State& s, int32_t f, const std::vector<int32_t>& fron
     g.clear();
     for (int32_t at = s.link_head.get(fp, -1); at >= 0; at = s.link_next[at]) {
       const int32_t v = s.link_v[at];
-      if (at > 0 && s.link_v[at - 1] == v && s.link_next[at - 1] == at) continue;  // same v again
       s.for_each_neighbour(v, [&](int u, int) {
         if (s.seg[u] == fp && !s.in_g.contains(u) && s.criterion2(pf, u))
           s.in_g.insert(u), g.push_back(u);
