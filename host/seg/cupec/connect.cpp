@@ -1,6 +1,7 @@
 #include "host/seg/cupec/connect.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <tuple>
 
 namespace dualmap::cupec {
@@ -12,6 +13,95 @@ int32_t find_root(std::vector<int32_t>& uf, int32_t a) {
     a = uf[a];
   }
   return a;
+}
+
+/// Connect's BFS labels (owner component, distance, parent) in a StampMap<State::Reach>.
+struct WideReach {
+  StampMap<State::Reach>& m;
+  void clear() { m.clear(); }
+  /// Reads u's entry into (comp, dist); false when u is unreached.
+  bool get(int u, int32_t& comp, int32_t& dist) const {
+    const State::Reach r = m.get(u, State::Reach{-1, 0, -1});
+    comp = r.comp, dist = r.dist;
+    return r.comp >= 0;
+  }
+  int32_t comp(int u) const { return m.get(u, State::Reach{-1, 0, -1}).comp; }
+  /// u reached from u - delta[k] (k < 0: a seed), at distance dist.
+  void set(int u, int32_t comp, int32_t dist, int k, int from) { m.set(u, {comp, dist, k < 0 ? -1 : from}); }
+  int32_t parent(int u) const { return m.get(u, State::Reach{-1, 0, -1}).parent; }
+};
+
+/// The same labels packed into one uint32 per vertex: comp << (dist_bits + 3) | dist << 3 |
+/// direction k of the step that reached it (7: a seed). Exact while dist < 2^dist_bits and
+/// comp < 2^(29 - dist_bits) (the caller checks both bounds).
+struct PackedReach {
+  StampMap<uint32_t>& m;
+  const int* delta;
+  int dist_bits;
+  void clear() { m.clear(); }
+  bool get(int u, int32_t& comp, int32_t& dist) const {
+    if (!m.has(u)) return false;
+    const uint32_t x = m.get(u, 0);
+    comp = static_cast<int32_t>(x >> (dist_bits + 3));
+    dist = static_cast<int32_t>((x >> 3) & ((1u << dist_bits) - 1));
+    return true;
+  }
+  int32_t comp(int u) const { return static_cast<int32_t>(m.get(u, 0) >> (dist_bits + 3)); }
+  void set(int u, int32_t comp, int32_t dist, int k, int) {
+    m.set(u, static_cast<uint32_t>(comp) << (dist_bits + 3) | static_cast<uint32_t>(dist) << 3 |
+                 static_cast<uint32_t>(k < 0 ? 7 : k));
+  }
+  int32_t parent(int u) const {
+    const unsigned k = m.get(u, 7) & 7u;
+    return k == 7 ? -1 : u - delta[k];
+  }
+};
+
+/// Alg. 3 lines 3-7 (see connect_components): BFS through G from the seeds, candidate links,
+/// Kruskal, and the tree paths moved from G to F''. Returns k_count.
+template <class ReachLabels>
+int link_components(State& s, const std::vector<int32_t>& seeds,
+                    const std::vector<int32_t>& seed_comp, int k_count, ReachLabels& reach) {
+  std::vector<int32_t>& q = s.queue;
+  std::vector<int32_t>& uf = s.uf;
+  reach.clear();
+  q.clear();
+  for (size_t i = 0; i < seeds.size(); ++i) {
+    reach.set(seeds[i], seed_comp[i], 0, -1, -1);
+    q.push_back(seeds[i]);
+  }
+  s.links.clear();
+  for (size_t head = 0; head < q.size(); ++head) {
+    const int v = q[head];
+    int32_t cv = -1, dv = 0;
+    reach.get(v, cv, dv);
+    s.for_each_neighbour(v, [&](int u, int k) {
+      int32_t cu, du;
+      if (reach.get(u, cu, du)) {
+        if (cu != cv && v < u) s.links.push_back({dv + 1 + du, v, u});
+        return;
+      }
+      if (!s.in_g.contains(u)) return;  // paths run through G only
+      reach.set(u, cv, dv + 1, k, v);
+      q.push_back(u);
+    });
+  }
+  std::sort(s.links.begin(), s.links.end(), [](const State::Link& x, const State::Link& y) {
+    return std::tie(x.length, x.a, x.b) < std::tie(y.length, y.a, y.b);
+  });
+  uf.resize(static_cast<size_t>(k_count));
+  for (int i = 0; i < k_count; ++i) uf[i] = i;
+  int joined = 0;
+  for (const State::Link& e : s.links) {
+    const int32_t ra = find_root(uf, reach.comp(e.a)), rb = find_root(uf, reach.comp(e.b));
+    if (ra == rb) continue;
+    uf[ra] = rb;
+    // Alg. 3 lines 5-7: add the path of this tree edge to F'' (its G vertices leave G).
+    for (int32_t end : {e.a, e.b})
+      for (int32_t v = end; v >= 0; v = reach.parent(v)) s.in_g.erase(v);
+    if (++joined == k_count - 1) break;
+  }
+  return k_count;
 }
 
 }  // namespace
@@ -100,47 +190,13 @@ int connect_components(State& s, int32_t fp, const std::vector<int32_t>& g, bool
   // These links contain a minimum spanning tree of the complete shortest-path graph (the
   // Voronoi-dual argument of Mehlhorn's Steiner-tree approximation), so Kruskal on them gives
   // Alg. 3 line 4.
-  StampMap<State::Reach>& reach = s.reach;  // owner component, distance, BFS parent
-  reach.clear();
-  q.clear();
-  for (size_t i = 0; i < seeds.size(); ++i) {
-    reach.set(seeds[i], {seed_comp[i], 0, -1});
-    q.push_back(seeds[i]);
+  if (const int dist_bits = std::bit_width(g.size()); k_count <= (1 << (29 - dist_bits))) {
+    // Owner, distance (<= |G|) and parent direction fit one 32-bit value: 8-byte map entries.
+    PackedReach reach{s.reach_packed, s.delta, dist_bits};
+    return link_components(s, seeds, seed_comp, k_count, reach);
   }
-  s.links.clear();
-  constexpr State::Reach kUnreached{-1, 0, -1};
-  for (size_t head = 0; head < q.size(); ++head) {
-    const int v = q[head];
-    const State::Reach rv_at = reach.get(v, kUnreached);
-    const int32_t cv = rv_at.comp, dv = rv_at.dist;
-    s.for_each_neighbour(v, [&](int u, int) {
-      if (reach.has(u)) {
-        const State::Reach ru_at = reach.get(u, kUnreached);
-        if (ru_at.comp != cv && v < u) s.links.push_back({dv + 1 + ru_at.dist, v, u});
-        return;
-      }
-      if (!s.in_g.contains(u)) return;  // paths run through G only
-      reach.set(u, {cv, dv + 1, v});
-      q.push_back(u);
-    });
-  }
-  std::sort(s.links.begin(), s.links.end(), [](const State::Link& x, const State::Link& y) {
-    return std::tie(x.length, x.a, x.b) < std::tie(y.length, y.a, y.b);
-  });
-  uf.resize(static_cast<size_t>(k_count));
-  for (int i = 0; i < k_count; ++i) uf[i] = i;
-  int joined = 0;
-  for (const State::Link& e : s.links) {
-    const int32_t ra = find_root(uf, reach.get(e.a, kUnreached).comp),
-                  rb = find_root(uf, reach.get(e.b, kUnreached).comp);
-    if (ra == rb) continue;
-    uf[ra] = rb;
-    // Alg. 3 lines 5-7: add the path of this tree edge to F'' (its G vertices leave G).
-    for (int32_t end : {e.a, e.b})
-      for (int32_t v = end; v >= 0; v = reach.get(v, kUnreached).parent) s.in_g.erase(v);
-    if (++joined == k_count - 1) break;
-  }
-  return k_count;
+  WideReach reach{s.reach};
+  return link_components(s, seeds, seed_comp, k_count, reach);
 }
 
 }  // namespace dualmap::cupec

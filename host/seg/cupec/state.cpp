@@ -199,6 +199,7 @@ void init_state(State& s, const Exec& exec, const Scan& scan, const Mesh& mesh,
   s.dist.resize(s.n);
   s.parent.resize(s.n);
   s.reach.resize(s.n);
+  s.reach_packed.resize(s.n);
   s.tri_reach.resize(2 * s.n);
   // Wedge k of (r, c) is the triangle upper(r,c), lower(r,c), upper(r,c-1), lower(r-1,c-1),
   // upper(r-1,c-1), lower(r-1,c) for k = 0..5 (wave_cut.cpp); its cell must lie inside the

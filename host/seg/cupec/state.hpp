@@ -166,6 +166,8 @@ struct State {
   std::vector<Link> links;
   struct Reach { int32_t comp, dist, parent; };    ///< Connect's BFS through G, per vertex
   StampMap<Reach> reach;
+  /// The same labels packed in 32 bits (connect.cpp's PackedReach), used when they fit.
+  StampMap<uint32_t> reach_packed;
   std::vector<int32_t> seg_queue, comp_start, cycle, runs, moved, bucket_now, bucket_next,
       frontier, comp_one;
   std::vector<uint8_t> comp_next_to;  ///< ExpandSegment: per G_i, bit 0 next to F, bit 1 next to F''
