@@ -42,10 +42,11 @@ double process_cpu_s() {
 
 /// Wall seconds of segment_cupec's host stages (its stage_ms), summed over the iterations.
 struct StageSeconds {
-  double noise = 0, setup = 0, grow = 0, expand = 0, fit = 0;
+  double noise = 0, setup = 0, order = 0, grow = 0, expand = 0, fit = 0;
   void add(const Segmentation& seg) {
     for (const auto& [name, ms] : seg.stage_ms) {
-      double* to = name.find("noise") != std::string::npos    ? &noise
+      double* to = name.find("seed order") != std::string::npos ? &order
+                   : name.find("noise") != std::string::npos    ? &noise
                    : name.find("setup") != std::string::npos  ? &setup
                    : name.find("grow") != std::string::npos   ? &grow
                    : name.find("expand") != std::string::npos ? &expand
@@ -53,11 +54,12 @@ struct StageSeconds {
       *to += ms / 1e3;
     }
   }
-  /// Counters noise_ms .. fit_ms: wall milliseconds per scan.
+  /// Counters noise_ms .. fit_ms (and order_ms): wall milliseconds per scan.
   void report(benchmark::State& state) const {
     const double it = static_cast<double>(state.iterations());
     state.counters["noise_ms"] = 1e3 * noise / it;
     state.counters["setup_ms"] = 1e3 * setup / it;
+    state.counters["order_ms"] = 1e3 * order / it;  // Alg. 1's seed order (seed_order.hpp)
     state.counters["grow_ms"] = 1e3 * grow / it;
     state.counters["expand_ms"] = 1e3 * expand / it;
     state.counters["fit_ms"] = 1e3 * fit / it;

@@ -5,24 +5,11 @@
 
 #include "host/seg/cupec/expand_segment.hpp"
 #include "host/seg/cupec/region_growing.hpp"
+#include "host/seg/cupec/seed_order.hpp"
 #include "host/seg/cupec/state.hpp"
 
 namespace dualmap {
 namespace {
-
-/// splitmix64: a tiny generator whose sequence is fixed by its seed on every platform (the
-/// standard library's distributions are not).
-struct SplitMix64 {
-  uint64_t x;
-  uint64_t next() {
-    uint64_t z = (x += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  /// Uniform in [0, n) (n > 0), by Lemire's multiply-shift (bias < n / 2^64).
-  uint64_t below(uint64_t n) { return static_cast<uint64_t>((static_cast<__uint128_t>(next()) * n) >> 64); }
-};
 
 double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -55,11 +42,8 @@ Segmentation segment_cupec(const Exec& exec, const Scan& scan, const Mesh& mesh,
   // uniform among the points still in A.
   t0 = clock::now();
   std::vector<int32_t>& order = s.order;
-  order.clear();
-  for (size_t v = 0; v < s.n; ++v)
-    if (s.usable[v]) order.push_back(static_cast<int32_t>(v));
-  SplitMix64 rng{params.seed};
-  for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
+  cupec::seed_order(s.usable.data(), s.n, params.seed, order, s.draws);
+  out.stage_ms.emplace_back("cupec seed order", ms_since(t0));
 
   double grow_ms = 0.0, expand_ms = 0.0;
   std::vector<int32_t>& frontier = s.list_f;  // the members next to earlier segments

@@ -156,6 +156,7 @@ struct State {
   // Scratch, reused by every call of every stage.
   std::vector<int32_t> queue, list_a, list_b, list_c, list_d, list_e, list_f, list_g, list_h;
   std::vector<int32_t> order, count, dense, sorted;  ///< segment_cupec's seed order and labels
+  std::vector<uint32_t> draws;  ///< seed_order's generator draws (scratch)
   std::vector<SegmentSums> final_sums;  ///< segment_cupec's final fits: per segment id
   std::vector<int32_t> uf, uf_count;              ///< union-find scratch (Connect)
   /// grow_segment's lists (region_growing.cpp), room for n entries each:
