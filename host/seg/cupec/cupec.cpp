@@ -45,22 +45,28 @@ Segmentation segment_cupec(const Exec& exec, const Scan& scan, const Mesh& mesh,
   cupec::seed_order(s.usable.data(), s.n, params.seed, order, s.draws);
   out.stage_ms.emplace_back("cupec seed order", ms_since(t0));
 
+  // One clock reading after each grow and each expand: the time between readings goes to the
+  // stage that ends there, so the loop's own work (skipping assigned seeds, a segment's
+  // entries) is in the grow time and nothing between the stages goes untimed.
   double grow_ms = 0.0, expand_ms = 0.0;
   std::vector<int32_t>& frontier = s.list_f;  // the members next to earlier segments
+  using ms = std::chrono::duration<double, std::milli>;
+  auto tick = clock::now();
   for (int32_t seed : order) {  // Alg. 1 lines 4-12: until no points are left in A
     if (s.seg[seed] != 0) continue;
     const int32_t id = static_cast<int32_t>(s.planes.size());  // line 11: j <- j + 1
     s.planes.emplace_back();
     s.size.push_back(0);
-    auto tg = clock::now();
     cupec::grow_segment(s, seed, id, frontier);  // lines 6-7; line 10 (s.seg != 0 leaves A)
-    grow_ms += ms_since(tg);
     if (params.expand && s.size[id] >= params.expand_min_size) {
-      auto te = clock::now();
+      const auto tg = clock::now();
+      grow_ms += ms(tg - tick).count();
       cupec::expand_segment(s, id, frontier);  // line 8
-      expand_ms += ms_since(te);
+      tick = clock::now();
+      expand_ms += ms(tick - tg).count();
     }
   }
+  grow_ms += ms(clock::now() - tick).count();
   if (params.expand && params.expand_passes > 1) {
     auto te = clock::now();
     cupec::expand_again(s);  // beyond the report: expand_segment.cpp says why
