@@ -321,13 +321,26 @@ double spin_rows(int r0, int r1, double x) {
   return x;
 }
 
+/// Arithmetic per row like spin_rows (about half its time) but bound by floating-point
+/// throughput, not latency: 64 independent chains, so one thread keeps the core's FP units
+/// busy. If the two threads' CPUs share those units (SMT siblings on the host), two
+/// threads gain little here while spin_rows still scales.
+float spin_rows_fp(int r0, int r1, float* acc) {
+  for (int r = r0; r < r1; ++r)
+    for (int i = 0; i < 64; ++i)
+      for (int k = 0; k < 64; ++k) acc[k] = acc[k] * 0.999999f + 1e-7f;
+  float x = 0.0f;
+  for (int k = 0; k < 64; ++k) x += acc[k];
+  return x;
+}
+
 /// The cost of a parallel call apart from memory: for_each_row_block over the grid of
 /// `size_index` (the same blocks as the row kernels: 4 on 2 threads at 181x361) with a body
 /// of pure arithmetic, the same per row on every back-end (spin_rows). Serial time / back-end
 /// time is the best ratio a kernel with that block split can reach; the shortfall of the
 /// kernels' ratio beyond it comes from memory and caches. The CPU counterpart of
 /// bench_vulkan's BM_empty_dispatch.
-void run_spin_blocks(benchmark::State& state, Backend backend, int size_index) {
+void run_spin_blocks(benchmark::State& state, Backend backend, int size_index, bool fp) {
   const int rows = kSizes[size_index][0], cols = kSizes[size_index][1];
   const Exec exec{backend, backend == Backend::Serial ? 1 : kThreads};
   std::vector<int> seen(static_cast<size_t>(rows), 0);
@@ -344,7 +357,13 @@ void run_spin_blocks(benchmark::State& state, Backend backend, int size_index) {
   for (auto _ : state) {
     std::atomic<int> n{0};
     detail::for_each_row_block(exec, rows, cols, [&](int r0, int r1) {
-      sink[static_cast<size_t>(r0)] = spin_rows(r0, r1, 1.0);
+      if (fp) {
+        float acc[64];
+        for (int k = 0; k < 64; ++k) acc[k] = 1.0f + 0.01f * static_cast<float>(k);
+        sink[static_cast<size_t>(r0)] = spin_rows_fp(r0, r1, acc);
+      } else {
+        sink[static_cast<size_t>(r0)] = spin_rows(r0, r1, 1.0);
+      }
       n.fetch_add(1, std::memory_order_relaxed);
     });
     blocks = n.load();
@@ -367,10 +386,13 @@ void register_all() {
       }
     }
     for (Backend be : {Backend::Serial, Backend::Tbb, Backend::OpenMP}) {
-      const std::string name = std::string("spin_blocks/") + backend_name(be) + "/" + size;
-      benchmark::RegisterBenchmark(name.c_str(), [be, si](benchmark::State& st) {
-        run_spin_blocks(st, be, si);
-      })->UseRealTime()->Unit(benchmark::kMicrosecond);
+      for (bool fp : {false, true}) {
+        const std::string name = std::string(fp ? "spin_fp_blocks/" : "spin_blocks/") +
+                                 backend_name(be) + "/" + size;
+        benchmark::RegisterBenchmark(name.c_str(), [be, si, fp](benchmark::State& st) {
+          run_spin_blocks(st, be, si, fp);
+        })->UseRealTime()->Unit(benchmark::kMicrosecond);
+      }
     }
     for (size_t bpp : {size_t(12), size_t(14)}) {
       for (bool par : {false, true}) {
