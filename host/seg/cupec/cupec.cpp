@@ -5,24 +5,11 @@
 
 #include "host/seg/cupec/expand_segment.hpp"
 #include "host/seg/cupec/region_growing.hpp"
+#include "host/seg/cupec/seed_order.hpp"
 #include "host/seg/cupec/state.hpp"
 
 namespace dualmap {
 namespace {
-
-/// splitmix64: a tiny generator whose sequence is fixed by its seed on every platform (the
-/// standard library's distributions are not).
-struct SplitMix64 {
-  uint64_t x;
-  uint64_t next() {
-    uint64_t z = (x += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  /// Uniform in [0, n) (n > 0), by Lemire's multiply-shift (bias < n / 2^64).
-  uint64_t below(uint64_t n) { return static_cast<uint64_t>((static_cast<__uint128_t>(next()) * n) >> 64); }
-};
 
 double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -55,28 +42,31 @@ Segmentation segment_cupec(const Exec& exec, const Scan& scan, const Mesh& mesh,
   // uniform among the points still in A.
   t0 = clock::now();
   std::vector<int32_t>& order = s.order;
-  order.clear();
-  for (size_t v = 0; v < s.n; ++v)
-    if (s.usable[v]) order.push_back(static_cast<int32_t>(v));
-  SplitMix64 rng{params.seed};
-  for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
+  cupec::seed_order(s.usable.data(), s.n, params.seed, order, s.draws);
+  out.stage_ms.emplace_back("cupec seed order", ms_since(t0));
 
+  // One clock reading after each grow and each expand: the time between readings goes to the
+  // stage that ends there, so the loop's own work (skipping assigned seeds, a segment's
+  // entries) is in the grow time and nothing between the stages goes untimed.
   double grow_ms = 0.0, expand_ms = 0.0;
   std::vector<int32_t>& frontier = s.list_f;  // the members next to earlier segments
+  using ms = std::chrono::duration<double, std::milli>;
+  auto tick = clock::now();
   for (int32_t seed : order) {  // Alg. 1 lines 4-12: until no points are left in A
     if (s.seg[seed] != 0) continue;
     const int32_t id = static_cast<int32_t>(s.planes.size());  // line 11: j <- j + 1
     s.planes.emplace_back();
     s.size.push_back(0);
-    auto tg = clock::now();
     cupec::grow_segment(s, seed, id, frontier);  // lines 6-7; line 10 (s.seg != 0 leaves A)
-    grow_ms += ms_since(tg);
     if (params.expand && s.size[id] >= params.expand_min_size) {
-      auto te = clock::now();
+      const auto tg = clock::now();
+      grow_ms += ms(tg - tick).count();
       cupec::expand_segment(s, id, frontier);  // line 8
-      expand_ms += ms_since(te);
+      tick = clock::now();
+      expand_ms += ms(tick - tg).count();
     }
   }
+  grow_ms += ms(clock::now() - tick).count();
   if (params.expand && params.expand_passes > 1) {
     auto te = clock::now();
     cupec::expand_again(s);  // beyond the report: expand_segment.cpp says why
