@@ -95,47 +95,26 @@ Segmentation segment_cupec(const Exec& exec, const Scan& scan, const Mesh& mesh,
     const float* xyz = s.xyz;
     int32_t* cnt = count.data();
     int32_t cur = 0, c = 0;  // the segment of the current run and its count so far (0: A)
-    double ox = 0, oy = 0, oz = 0;  // its origin and sums
-    double a0 = 0, a1 = 0, a2 = 0, a3 = 0, a4 = 0, a5 = 0, a6 = 0, a7 = 0, a8 = 0;
+    cupec::SegmentSums run;  // its origin and sums, kept in registers during the run
     for (size_t v = 0; v < s.n; ++v) {
       const int32_t id = seg[v];
       const float* q = xyz + 3 * v;
       if (id != cur) {  // a new run: put the last one's count and sums back, take this one's
         cnt[cur] = c;
-        if (cur > 0)
-          sums[cur] = cupec::SegmentSums{{ox, oy, oz}, {{a0, a1, a2, a3, a4, a5, a6, a7, a8}}};
+        if (cur > 0) sums[cur] = run;
         cur = id;
         c = cnt[id];
-        if (id > 0 && c == 0) {  // the segment's first vertex: its origin
-          ox = q[0];
-          oy = q[1];
-          oz = q[2];
-          a0 = a1 = a2 = a3 = a4 = a5 = a6 = a7 = a8 = 0;
-        } else if (id > 0) {
-          const cupec::SegmentSums& t = sums[id];
-          ox = t.origin[0];
-          oy = t.origin[1];
-          oz = t.origin[2];
-          a0 = t.m.s[0], a1 = t.m.s[1], a2 = t.m.s[2], a3 = t.m.s[3], a4 = t.m.s[4];
-          a5 = t.m.s[5], a6 = t.m.s[6], a7 = t.m.s[7], a8 = t.m.s[8];
-        }
+        if (id > 0)  // the segment's first vertex gives its origin, else its sums so far
+          run = c == 0 ? cupec::SegmentSums{{q[0], q[1], q[2]}, {}} : sums[id];
       }
       ++c;
       if (cur <= 0) continue;
-      const double x = static_cast<double>(q[0]) - ox, y = static_cast<double>(q[1]) - oy,
-                   z = static_cast<double>(q[2]) - oz;
-      a0 += x;
-      a1 += y;
-      a2 += z;
-      a3 += x * x;
-      a4 += x * y;
-      a5 += x * z;
-      a6 += y * y;
-      a7 += y * z;
-      a8 += z * z;
+      const double* o = run.origin;
+      run.m.add(static_cast<double>(q[0]) - o[0], static_cast<double>(q[1]) - o[1],
+                static_cast<double>(q[2]) - o[2]);
     }
     cnt[cur] = c;
-    if (cur > 0) sums[cur] = cupec::SegmentSums{{ox, oy, oz}, {{a0, a1, a2, a3, a4, a5, a6, a7, a8}}};
+    if (cur > 0) sums[cur] = run;
   }
   int32_t k = 0;
   for (size_t id = 1; id < ids; ++id)

@@ -49,20 +49,11 @@ void grow_pass(State& s, int seed, const Plane& plane, Pass& out) {
   // State::fit's sums, relative to the first member (the seed).
   const double ox = xyz[3 * static_cast<size_t>(seed)], oy = xyz[3 * static_cast<size_t>(seed) + 1],
                oz = xyz[3 * static_cast<size_t>(seed) + 2];
-  double sx = 0, sy = 0, sz = 0, xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
+  MomentSums sums;
   double snx = 0, sny = 0, snz = 0;
   auto take = [&](size_t u, const float* p) {
-    const double x = static_cast<double>(p[0]) - ox, y = static_cast<double>(p[1]) - oy,
-                 z = static_cast<double>(p[2]) - oz;
-    sx += x;
-    sy += y;
-    sz += z;
-    xx += x * x;
-    xy += x * y;
-    xz += x * z;
-    yy += y * y;
-    yz += y * z;
-    zz += z * z;
+    sums.add(static_cast<double>(p[0]) - ox, static_cast<double>(p[1]) - oy,
+             static_cast<double>(p[2]) - oz);
     if constexpr (kNormalSum) {
       snx += static_cast<double>(nrm[3 * u]);
       sny += static_cast<double>(nrm[3 * u + 1]);
@@ -106,7 +97,7 @@ void grow_pass(State& s, int seed, const Plane& plane, Pass& out) {
   for (size_t i = 0; i < rcount; ++i) seg[rejected[i]] = 0;
   out.count = count;
   out.frontier_count = fcount;
-  out.sums = MomentSums{{sx, sy, sz, xx, xy, xz, yy, yz, zz}};
+  out.sums = sums;
   out.normal_sum[0] = snx;
   out.normal_sum[1] = sny;
   out.normal_sum[2] = snz;

@@ -27,29 +27,18 @@ inline PlaneFit fit_moments(const Eigen::Vector3d& viewpoint, const Eigen::Vecto
 }  // namespace
 
 PlaneFit State::fit(const int32_t* vertices, size_t count) const {
-  // Moments relative to the first point keep the covariance exact for far-away coordinates.
-  // PlaneMoments::add's sums, spelled out: the six distinct products of p p^T (the other three
-  // are the same products), in the same order, so the fit is the same to the last bit.
+  // Moments relative to the first point keep the covariance exact for far-away coordinates
+  // (MomentSums::add: PlaneMoments::add's sums, so the fit is the same to the last bit).
   if (count == 0) return {};
   const double ox = xyz[3 * vertices[0]], oy = xyz[3 * vertices[0] + 1],
                oz = xyz[3 * vertices[0] + 2];
-  double sx = 0, sy = 0, sz = 0, xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
+  MomentSums m;
   for (size_t i = 0; i < count; ++i) {
     const float* q = xyz + 3 * static_cast<size_t>(vertices[i]);
-    const double x = static_cast<double>(q[0]) - ox, y = static_cast<double>(q[1]) - oy,
-                 z = static_cast<double>(q[2]) - oz;
-    sx += x;
-    sy += y;
-    sz += z;
-    xx += x * x;
-    xy += x * y;
-    xz += x * z;
-    yy += y * y;
-    yz += y * z;
-    zz += z * z;
+    m.add(static_cast<double>(q[0]) - ox, static_cast<double>(q[1]) - oy,
+          static_cast<double>(q[2]) - oz);
   }
-  return fit_moments(viewpoint, Eigen::Vector3d(ox, oy, oz), count,
-                     MomentSums{{sx, sy, sz, xx, xy, xz, yy, yz, zz}});
+  return fit_moments(viewpoint, Eigen::Vector3d(ox, oy, oz), count, m);
 }
 
 PlaneFit State::fit_sums(const Eigen::Vector3d& origin, size_t count, const MomentSums& sums) const {

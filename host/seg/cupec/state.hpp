@@ -99,6 +99,21 @@ class StampMap {
 /// points relative to the first one (metres, metres^2).
 struct MomentSums {
   double s[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+  /// Adds a point (x, y, z) relative to the origin: its coordinates, then the six distinct
+  /// products of p p^T in PlaneMoments::add's order (the other three are the same products),
+  /// so a fit from these sums is PlaneMoments' to the last bit. The one place the sums are
+  /// accumulated (State::fit, the growth passes, the final fit).
+  void add(double x, double y, double z) {
+    s[0] += x;
+    s[1] += y;
+    s[2] += z;
+    s[3] += x * x;
+    s[4] += x * y;
+    s[5] += x * z;
+    s[6] += y * y;
+    s[7] += y * z;
+    s[8] += z * z;
+  }
 };
 
 /// A list of int32 entries whose memory is not filled when it grows (its owner writes every
