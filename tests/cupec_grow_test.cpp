@@ -11,12 +11,9 @@
 #include <random>
 #include <utility>
 
+#include "builtin_scan.hpp"
 #include "host/seg/cupec/region_growing.hpp"
 #include "host/seg/cupec/state.hpp"
-#include "host/sim/builtin_scenes.hpp"
-#include "host/sim/ray_scene.hpp"
-#include "host/sim/scanner.hpp"
-#include "host/sim/scene.hpp"
 #include "kernels/mesh.hpp"
 #include "kernels/normals.hpp"
 
@@ -94,13 +91,7 @@ void reference_grow(State& s, int seed, int32_t id, std::vector<int32_t>& fronti
   s.size[id] = static_cast<int32_t>(members.size());
 }
 
-Scan sim_scan(const char* scene) {
-  const sim::SceneDesc desc = sim::builtin_scene(scene, 1);
-  sim::ScannerConfig cfg;
-  cfg.seed = 1;
-  const sim::RayScene rays(sim::triangulate_scene(desc));
-  return sim::simulate_scan(rays, cfg, sim::sensor_pose(desc.sensor.position, desc.sensor.yaw_deg));
-}
+Scan sim_scan(const char* scene) { return testutil::simulate_builtin(scene); }
 
 /// Alg. 1 without ExpandSegment on two States, seeds in a fixed random order: the fast and
 /// the reference grow_segment must agree segment by segment. Returns the segments grown.

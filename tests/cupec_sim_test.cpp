@@ -8,6 +8,7 @@
 
 #include <cmath>
 
+#include "builtin_scan.hpp"
 #include "host/eval/segcomp.hpp"
 #include "host/seg/cupec/cupec.hpp"
 #include "host/sim/builtin_scenes.hpp"
@@ -31,20 +32,11 @@ int bar_95(int n) { return (95 * n + 99) / 100; }
 /// The bar "at most 3 % of n", in whole regions.
 int bar_3(int n) { return 3 * n / 100; }
 
-/// The built-in scene `name` (scene seed `seed`) scanned with the simulator's default SICK LMS
-/// 200 set-up (noise_sigma = 5 mm) and scan seed `seed`.
-Scan simulate(const std::string& name, uint64_t seed, const Exec& exec) {
-  const sim::SceneDesc desc = sim::builtin_scene(name, seed);
-  sim::ScannerConfig cfg;
-  cfg.seed = seed;
-  const sim::RayScene rays(sim::triangulate_scene(desc));
-  return sim::simulate_scan(rays, cfg, sim::sensor_pose(desc.sensor.position, desc.sensor.yaw_deg),
-                            exec);
-}
+using testutil::simulate_builtin;
 
 SceneResult evaluate(const std::string& name) {
   const Exec exec{Backend::Tbb, 2};
-  const Scan scan = simulate(name, 1, exec);
+  const Scan scan = simulate_builtin(name, 1, exec);
   const Mesh mesh = build_mesh(exec, scan);
   const Normals normals = estimate_normals(exec, scan, mesh);
   SegCompParams sp;
@@ -130,7 +122,7 @@ TEST(CupecSim, CurvedSceneSegmentsStayWithinSigmaP) {
 TEST(CupecSim, BoundedGGivesTheLabelsOfTheUnboundedOnTheSimulatedScenes) {
   const Exec exec{Backend::Tbb, 2};
   for (const char* name : {"office", "polyhedra", "random"}) {
-    const Scan scan = simulate(name, 1, exec);
+    const Scan scan = simulate_builtin(name, 1, exec);
     const Mesh mesh = build_mesh(exec, scan);
     const Normals normals = estimate_normals(exec, scan, mesh);
     CupecParams unbounded;
@@ -154,7 +146,7 @@ TEST(CupecSim, DISABLED_SeedSweep) {
     double boundary[3] = {0, 0, 0};
     int runs = 0;
     for (uint64_t scan_seed = 1; scan_seed <= 3; ++scan_seed) {
-      const Scan scan = simulate(name, scan_seed, exec);
+      const Scan scan = simulate_builtin(name, scan_seed, exec);
       const Mesh mesh = build_mesh(exec, scan);
       const Normals normals = estimate_normals(exec, scan, mesh);
       SegCompParams sp;

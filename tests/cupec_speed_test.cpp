@@ -11,13 +11,10 @@
 #include <random>
 #include <thread>
 
+#include "builtin_scan.hpp"
 #include "host/seg/cupec/cupec.hpp"
 #include "host/seg/cupec/noise.hpp"
 #include "host/seg/cupec/state.hpp"
-#include "host/sim/builtin_scenes.hpp"
-#include "host/sim/ray_scene.hpp"
-#include "host/sim/scanner.hpp"
-#include "host/sim/scene.hpp"
 #include "kernel_scenes.hpp"
 #include "kernels/mesh.hpp"
 #include "kernels/normals.hpp"
@@ -40,13 +37,7 @@ Input make_input(Scan scan) {
   return in;
 }
 
-Scan sim_scan(const char* scene) {
-  const sim::SceneDesc desc = sim::builtin_scene(scene, 1);
-  sim::ScannerConfig cfg;
-  cfg.seed = 1;
-  const sim::RayScene rays(sim::triangulate_scene(desc));
-  return sim::simulate_scan(rays, cfg, sim::sensor_pose(desc.sensor.position, desc.sensor.yaw_deg));
-}
+Scan sim_scan(const char* scene) { return testutil::simulate_builtin(scene); }
 
 /// estimate_noise as first written: per vertex the residuals in neighbour order, insertion
 /// sort, median (NaN where there is none: `per_vertex`); over vertices std::nth_element.
