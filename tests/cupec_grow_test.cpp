@@ -3,16 +3,20 @@
 // the normal agreement by a separate loop. The fast grow_segment (one pass sums its own fit
 // moments and normals) must give the same segment: labels, plane bits, size and frontier list,
 // for every seed of a whole Alg. 1 run, with and without the normal test on regrowth and with
-// a range-proportional tolerance.
+// a range-proportional tolerance. The fast code skips probes of neighbours it knows are
+// decided and regrowths it proves smaller (region_growing.cpp); the runs below take both
+// paths (the counters say how often), table_scene_mug's table top among them.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <numeric>
 #include <random>
 #include <utility>
 
 #include "builtin_scan.hpp"
 #include "host/seg/cupec/region_growing.hpp"
+#include "host/io/scan_io.hpp"
 #include "host/seg/cupec/state.hpp"
 #include "kernels/mesh.hpp"
 #include "kernels/normals.hpp"
@@ -94,8 +98,9 @@ void reference_grow(State& s, int seed, int32_t id, std::vector<int32_t>& fronti
 Scan sim_scan(const char* scene) { return testutil::simulate_builtin(scene); }
 
 /// Alg. 1 without ExpandSegment on two States, seeds in a fixed random order: the fast and
-/// the reference grow_segment must agree segment by segment. Returns the segments grown.
-int compare_runs(const Scan& scan, const CupecParams& p) {
+/// the reference grow_segment must agree segment by segment. Returns the segments grown;
+/// `proven` gets the regrowths the fast code proved smaller and skipped.
+int compare_runs(const Scan& scan, const CupecParams& p, uint64_t* proven = nullptr) {
   const Exec e{Backend::Serial, 1};
   const Mesh mesh = build_mesh(e, scan);
   const Normals normals = estimate_normals(e, scan, mesh);
@@ -130,15 +135,31 @@ int compare_runs(const Scan& scan, const CupecParams& p) {
   }
   EXPECT_EQ(fast.seg, ref.seg);
   EXPECT_GT(large, 3);
+  if (proven) *proven = fast.grow_counters.proven_smaller;
   return grown;
 }
 
 TEST(CupecGrow, SameSegmentsAsTheStraightforwardCode) {
+  uint64_t proven_total = 0;
   for (const char* scene : {"office", "polyhedra"}) {
     CupecParams p;
     p.sigma_p = 0.015;
-    EXPECT_GT(compare_runs(sim_scan(scene), p), 20) << scene;
+    uint64_t proven = 0;
+    EXPECT_GT(compare_runs(sim_scan(scene), p, &proven), 20) << scene;
+    proven_total += proven;
   }
+  EXPECT_GT(proven_total, 0u);  // the skipped regrowths were checked too
+}
+
+TEST(CupecGrow, SameSegmentsOnTableSceneMug) {
+  const std::string path =
+      std::string(DUALMAP_SHARED_DATA_DIR) + "/real/table_scene_mug_stereo_textured.pcd";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "data absent: " << path;
+  CupecParams p;
+  p.sigma_p = 0.005;  // what the default measures on this scan (the floor)
+  uint64_t proven = 0;
+  EXPECT_GT(compare_runs(read_scan(path), p, &proven), 1000);
+  EXPECT_GT(proven, 0u);  // the table top's second regrowth
 }
 
 TEST(CupecGrow, SameSegmentsWithNormalTestAndRangeTolerance) {

@@ -52,8 +52,9 @@ Segmentation segment_cupec(const Exec& exec, const Scan& scan, const Mesh& mesh,
   std::vector<int32_t>& frontier = s.list_f;  // the members next to earlier segments
   using ms = std::chrono::duration<double, std::milli>;
   auto tick = clock::now();
+  const uint8_t* in_segment = s.grow_status.data();  // s.seg != 0 as a byte (region_growing.cpp)
   for (int32_t seed : order) {  // Alg. 1 lines 4-12: until no points are left in A
-    if (s.seg[seed] != 0) continue;
+    if (in_segment[seed] != cupec::State::kGrowFree) continue;
     const int32_t id = static_cast<int32_t>(s.planes.size());  // line 11: j <- j + 1
     s.planes.emplace_back();
     s.size.push_back(0);

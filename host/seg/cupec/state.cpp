@@ -178,8 +178,10 @@ void init_state(State& s, const Exec& exec, const Scan& scan, const Mesh& mesh,
   s.last_fit.clear();
   s.queue.clear();
   for (auto* list : {&s.grow_members[0], &s.grow_members[1], &s.grow_frontier[0], &s.grow_frontier[1],
-                     &s.grow_rejected})
+                     &s.grow_rejected, &s.grow_rejected_other, &s.grow_known})
     list->reserve(s.n);
+  s.grow_status.assign(s.n, State::kGrowFree);  // s.seg is all 0 (in A)
+  s.grow_counters = {};
   s.visited.resize(s.n);
   s.queued_seg.resize(s.n + 1);  // segment ids are at most n
   s.link_head.resize(s.n + 1);

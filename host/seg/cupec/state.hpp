@@ -158,8 +158,9 @@ struct State {
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();  ///< sensor_origin(scan)
 
   std::vector<int32_t> seg;    ///< 0 = unassigned (still in A), else segment id 1..
-  /// s.seg of a vertex taken by the growth pass now running (region_growing.cpp; never seen
-  /// outside it).
+  /// s.seg of a vertex taken by a growth pass while it runs, in the reference growth of
+  /// tests/cupec_grow_test.cpp (region_growing.cpp marks s.grow_status instead; never seen
+  /// outside a pass).
   static constexpr int32_t kGrowing = -1;
   static constexpr int32_t kRejected = -2;  ///< failed the growth pass's criteria (same scope)
   std::vector<Plane> planes;   ///< planes[id]; index 0 unused
@@ -178,6 +179,19 @@ struct State {
   /// the members and the frontier of two passes (the segment so far and a regrowth), and the
   /// vertices a pass rejected.
   RawList grow_members[2], grow_frontier[2], grow_rejected;
+  /// grow_segment's second rejected list (the pass kept beside the one running) and, per
+  /// queue position of the pass running, the neighbour directions known not to be free.
+  RawList grow_rejected_other, grow_known;
+  /// grow_segment's view of s.seg, a byte per vertex (region_growing.cpp): kGrowFree while
+  /// s.seg is 0, kGrowAssigned once it is > 0; the other values only while a pass runs.
+  std::vector<uint8_t> grow_status;
+  static constexpr uint8_t kGrowFree = 1, kGrowAssigned = 2;
+  /// What grow_segment did (counters over the State's current segmentation).
+  struct GrowCounters {
+    uint64_t passes = 0;          ///< breadth-first passes run
+    uint64_t pops = 0;            ///< vertices taken by them
+    uint64_t proven_smaller = 0;  ///< regrowths skipped: proven to grow fewer points
+  } grow_counters;
   struct Link { int32_t length, a, b; };           ///< a candidate MST edge (Connect)
   std::vector<Link> links;
   struct Reach { int32_t comp, dist, parent; };    ///< Connect's BFS through G, per vertex
