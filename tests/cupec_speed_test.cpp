@@ -144,12 +144,17 @@ TEST(CupecSpeed, UniformThresholdGivesThePerVertexLabels) {
 
 // The result's planes are the least-squares fits of the final point sets (ascending vertex
 // order), whether segment_cupec computed them at the end or reused expand_again's fit of a
-// segment no point entered or left since.
+// segment no point entered or left since (with one ExpandSegment pass every plane comes
+// from segment_cupec's own pass over the vertices).
 TEST(CupecSpeed, PlanesAreTheFitsOfTheFinalPointSets) {
-  for (const char* scene : {"office", "polyhedra"}) {
+  for (int run = 0; run < 4; ++run) {
+    const char* scene = run % 2 == 0 ? "office" : "polyhedra";
+    const int passes = 1 + run / 2;
     const Input in = make_input(sim_scan(scene));
     const Exec e{Backend::Serial, 1};
-    const Segmentation seg = segment_cupec(e, in.scan, in.mesh, in.normals);
+    CupecParams params;
+    params.expand_passes = passes;
+    const Segmentation seg = segment_cupec(e, in.scan, in.mesh, in.normals, params);
     ASSERT_GT(seg.segment_count(), 10);
     cupec::State s;
     CupecParams p;

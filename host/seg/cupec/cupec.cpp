@@ -7,12 +7,67 @@
 #include "host/seg/cupec/region_growing.hpp"
 #include "host/seg/cupec/seed_order.hpp"
 #include "host/seg/cupec/state.hpp"
+#include "kernels/cpu_clones.hpp"
 
 namespace dualmap {
 namespace {
 
 double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+typedef double D4 __attribute__((vector_size(32)));
+typedef int64_t I4 __attribute__((vector_size(32)));
+
+/// The final fit's pass: cnt[id] += the points of segment id (cnt[0]: of none) and sums[id]
+/// (origin = its first, lowest vertex) += MomentSums::add of each, in ascending vertex order:
+/// the sums State::fit forms from the segment's ascending vertex list. The current run's sums
+/// stay in registers, as lanes: (x, y, z, xx) and (xy, xz, yy, yz) (x * 1 is x exactly; each
+/// lane the same IEEE operations in the same order as MomentSums::add, no FMA under
+/// -ffp-contract=off), so the same bits whatever the clone.
+DUALMAP_CPU_CLONES
+void count_and_sum(const int32_t* __restrict seg, const float* __restrict xyz, size_t n,
+                   int32_t* __restrict cnt, cupec::SegmentSums* __restrict sums) {
+  int32_t cur = 0, c = 0;  // the segment of the current run and its count so far (0: A)
+  D4 origin = {0, 0, 0, 0}, first = {0, 0, 0, 0}, second = {0, 0, 0, 0};
+  double zz = 0;
+  auto put_back = [&] {
+    cnt[cur] = c;
+    if (cur <= 0) return;
+    cupec::SegmentSums& t = sums[cur];
+    for (int j = 0; j < 3; ++j) t.origin[j] = origin[j];
+    for (int j = 0; j < 4; ++j) t.m.s[j] = first[j], t.m.s[4 + j] = second[j];
+    t.m.s[8] = zz;
+  };
+  for (size_t v = 0; v < n; ++v) {
+    const int32_t id = seg[v];
+    const float* q = xyz + 3 * v;
+    if (id != cur) {  // a new run: put the last one's count and sums back, take this one's
+      put_back();
+      cur = id;
+      c = cnt[id];
+      if (id > 0) {  // the segment's first vertex gives its origin, else its sums so far
+        const cupec::SegmentSums& t = sums[id];
+        if (c == 0) {
+          origin = D4{q[0], q[1], q[2], q[0]};
+          first = second = D4{0, 0, 0, 0};
+          zz = 0;
+        } else {
+          origin = D4{t.origin[0], t.origin[1], t.origin[2], t.origin[0]};
+          first = D4{t.m.s[0], t.m.s[1], t.m.s[2], t.m.s[3]};
+          second = D4{t.m.s[4], t.m.s[5], t.m.s[6], t.m.s[7]};
+          zz = t.m.s[8];
+        }
+      }
+    }
+    ++c;
+    if (cur <= 0) continue;
+    const D4 d = D4{q[0], q[1], q[2], q[0]} - origin;  // x, y, z, x
+    first += d * D4{1.0, 1.0, 1.0, d[0]};
+    second += __builtin_shuffle(d, I4{0, 0, 1, 1}) * __builtin_shuffle(d, I4{1, 2, 1, 2});
+    zz += d[2] * d[2];
+  }
+  put_back();
 }
 
 }  // namespace
@@ -91,32 +146,7 @@ Segmentation segment_cupec(const Exec& exec, const Scan& scan, const Mesh& mesh,
   // The sums of the segment the current run of vertices belongs to stay in registers.
   std::vector<cupec::SegmentSums>& sums = s.final_sums;
   if (sums.size() < ids) sums.resize(ids);
-  {
-    const int32_t* seg = s.seg.data();
-    const float* xyz = s.xyz;
-    int32_t* cnt = count.data();
-    int32_t cur = 0, c = 0;  // the segment of the current run and its count so far (0: A)
-    cupec::SegmentSums run;  // its origin and sums, kept in registers during the run
-    for (size_t v = 0; v < s.n; ++v) {
-      const int32_t id = seg[v];
-      const float* q = xyz + 3 * v;
-      if (id != cur) {  // a new run: put the last one's count and sums back, take this one's
-        cnt[cur] = c;
-        if (cur > 0) sums[cur] = run;
-        cur = id;
-        c = cnt[id];
-        if (id > 0)  // the segment's first vertex gives its origin, else its sums so far
-          run = c == 0 ? cupec::SegmentSums{{q[0], q[1], q[2]}, {}} : sums[id];
-      }
-      ++c;
-      if (cur <= 0) continue;
-      const double* o = run.origin;
-      run.m.add(static_cast<double>(q[0]) - o[0], static_cast<double>(q[1]) - o[1],
-                static_cast<double>(q[2]) - o[2]);
-    }
-    cnt[cur] = c;
-    if (cur > 0) sums[cur] = run;
-  }
+  count_and_sum(s.seg.data(), s.xyz, s.n, count.data(), sums.data());
   int32_t k = 0;
   for (size_t id = 1; id < ids; ++id)
     if (count[id] >= params.min_size) dense[id] = ++k;
