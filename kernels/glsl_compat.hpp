@@ -38,6 +38,8 @@ inline int bit_count(uint x) {
 }
 /// GLSL: uintBitsToFloat(0x7fc00000u).
 inline float nan_value() { return std::numeric_limits<float>::quiet_NaN(); }
+/// The largest finite float (GLSL: the same literal in shaders/glsl_compat.glsl).
+inline constexpr float kFloatMax = 3.40282347e+38f;
 
 /// asin on |x| <= 0.5: the classic odd minimax polynomial x + x^3 P(x^2) (coefficients of
 /// S. L. Moshier's Cephes asinf). The same in shaders/glsl_compat.glsl.

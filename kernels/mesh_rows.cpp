@@ -123,7 +123,7 @@ inline bool flag_set(gpu::uint flags, int bit) {
 
 /// Turns the cross products t (fields first..first+2 of cr) of the triangles with flag bit
 /// kBit of cells [c0, c1) of one cell row into their triangle_weight, in place: t or 0, and
-/// |t| or 0 (field first+3). One triangle at a time keeps the loop at 5 streams.
+/// |t| (field first+3). One triangle at a time keeps the loop at 5 streams.
 template <int kBit>
 [[gnu::always_inline]] inline void weights_in_place(const uint8_t* __restrict tri_row, size_t c0,
                                                     size_t c1, CellRow cr, size_t first) {
@@ -136,13 +136,12 @@ template <int kBit>
   for (size_t c = c0; c < c1; ++c) {
     // gpu::triangle_weight spelled per component (the same operations; GCC if-converts
     // float selects, not the struct selects of the element function).
-    const vec3 t = {tx[c], ty[c], tz[c]};
-    const float len = gpu::length(t);
-    const bool ok = flag_set(tri_row[c], kBit) & (len > 0.0f);
-    tx[c] = ok ? t.x : 0.0f;
-    ty[c] = ok ? t.y : 0.0f;
-    tz[c] = ok ? t.z : 0.0f;
-    area[c] = ok ? len : 0.0f;
+    const bool ok = flag_set(tri_row[c], kBit);
+    const vec3 t = {ok ? tx[c] : 0.0f, ok ? ty[c] : 0.0f, ok ? tz[c] : 0.0f};
+    tx[c] = t.x;
+    ty[c] = t.y;
+    tz[c] = t.z;
+    area[c] = gpu::length(t);
   }
 }
 
@@ -258,7 +257,7 @@ template <bool kFlags, bool kWeights>
     const vec3 p = {px[c], py[c], pz[c]};
     vec3 nc;
     float plc;
-    gpu::normal_from_sums(s, p, gpu::all_finite(p), origin, nc, plc);
+    gpu::normal_from_sums(s, p, origin, nc, plc);
     ox[c] = nc.x;  // SoA first: the compiler does not vectorize 3-strided stores
     oy[c] = nc.y;
     oz[c] = nc.z;

@@ -31,19 +31,19 @@ inline float max_of(float a, float b) { return a > b ? a : b; }
 
 /// One triangle's share of the Triangle-method sums at a vertex: its cross product t (twice
 /// the area times the unit normal) and its length |t| (twice the area) when it is valid (flag
-/// set) and |t| > 0, zeros otherwise. Also the type of a partial sum of such shares.
+/// set), zeros otherwise. Also the type of a partial sum of such shares. (A valid triangle has
+/// finite corners: mesh_cell_eval's edge test fails on any other. A degenerate one, t = 0,
+/// adds nothing either way.)
 struct TriangleWeight {
   vec3 t;
   float area;  ///< |t|: twice the triangle's area
 };
 
 inline TriangleWeight triangle_weight(vec3 t, bool valid) {
-  const float len = length(t);
-  const bool ok = valid & (len > 0.0f);  // GLSL: && (mesh_element.hpp)
   const vec3 zero = {0.0f, 0.0f, 0.0f};
   TriangleWeight w;
-  w.t = ok ? t : zero;
-  w.area = ok ? len : 0.0f;
+  w.t = valid ? t : zero;
+  w.area = length(w.t);  // 0 for an invalid triangle
   return w;
 }
 
@@ -72,14 +72,20 @@ inline TriangleWeight triangle_six_sum(TriangleWeight w0, TriangleWeight w1, Tri
 /// Triangle-method normal of vertex p from its sum s: normalised s.t oriented toward the
 /// sensor; planarity = 1 - |s.t| / s.area = 1 - |sum of A_i n_i| / sum of A_i, the
 /// area-weighted spread of the incident unit normals n_i (0 when they agree, at most 1;
-/// clamped at 0 against rounding). An invalid vertex (valid_p false), no valid incident
-/// triangle (s.area = 0) or a zero sum: n and planarity NaN.
-inline void normal_from_sums(TriangleWeight s, vec3 p, bool valid_p, vec3 origin, vec3& n_out,
+/// clamped at 0 against rounding). One division serves both quotients: with
+/// q = 1 / (|s.t| s.area), 1 / |s.t| = s.area q and |s.t| / s.area = |s.t|^2 q. No valid
+/// incident triangle (s.area = 0), a zero sum, or |s.t| s.area outside the float range (q
+/// zero or infinite: triangles with edges over ~1e9 m or under ~1e-10 m, which no scan's
+/// mesh has): n and planarity NaN. p needs no test of its own: a vertex with a valid incident
+/// triangle is one of its finite corners (triangle_weight).
+inline void normal_from_sums(TriangleWeight s, vec3 p, vec3 origin, vec3& n_out,
                              float& planarity_out) {
-  const float len = length(s.t);
-  const bool ok = valid_p & (s.area > 0.0f) & (len > 0.0f);  // GLSL: && (mesh_element.hpp)
-  const vec3 n = orient_toward(s.t * (1.0f / len), p, origin);
-  const float pl = max_of(1.0f - len / s.area, 0.0f);
+  const float ss = dot(s.t, s.t);
+  const float len = std::sqrt(ss);  // GLSL: sqrt
+  const float q = 1.0f / (len * s.area);
+  const bool ok = (q > 0.0f) & (q <= kFloatMax);  // GLSL: && (mesh_element.hpp)
+  const vec3 n = orient_toward(s.t, p, origin) * (s.area * q);
+  const float pl = max_of(1.0f - ss * q, 0.0f);
   const vec3 nan3 = {nan_value(), nan_value(), nan_value()};
   n_out = ok ? n : nan3;
   planarity_out = ok ? pl : nan_value();
@@ -108,8 +114,7 @@ inline void normal_triangle(const float* xyz, const uint8_t* tri, uint r, uint c
       cell_share(xyz, tri, ir - 1, ic - 1, prm, true),
       cell_share(xyz, tri, ir - 1, ic - 1, prm, false));
   const vec3 p = load_point(xyz, r * prm.cols + c);
-  normal_from_sums(s, p, all_finite(p), vec3{prm.origin_x, prm.origin_y, prm.origin_z}, n_out,
-                   planarity_out);
+  normal_from_sums(s, p, vec3{prm.origin_x, prm.origin_y, prm.origin_z}, n_out, planarity_out);
 }
 
 

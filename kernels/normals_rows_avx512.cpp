@@ -113,23 +113,15 @@ DUALMAP_AVX512 inline __m512 dot3(__m512 ax, __m512 ay, __m512 az, __m512 bx, __
   return add(add(mul(ax, bx), mul(ay, by)), mul(az, bz));
 }
 
-/// gpu::triangle_weight of the cross product (tx, ty, tz) where `valid` is set.
-DUALMAP_AVX512 inline Weight16 weight(__m512 tx, __m512 ty, __m512 tz, __mmask16 valid) {
-  const __m512 len = _mm512_sqrt_ps(dot3(tx, ty, tz, tx, ty, tz));
-  const __mmask16 ok = _mm512_mask_cmp_ps_mask(valid, len, _mm512_setzero_ps(), _CMP_GT_OQ);
+/// gpu::triangle_weight of the cross product (tx, ty, tz), already zero where the flag is
+/// clear: t and |t|.
+DUALMAP_AVX512 inline Weight16 weight(__m512 tx, __m512 ty, __m512 tz) {
   Weight16 w;
-  w.f[0] = _mm512_maskz_mov_ps(ok, tx);
-  w.f[1] = _mm512_maskz_mov_ps(ok, ty);
-  w.f[2] = _mm512_maskz_mov_ps(ok, tz);
-  w.f[3] = _mm512_maskz_mov_ps(ok, len);
+  w.f[0] = tx;
+  w.f[1] = ty;
+  w.f[2] = tz;
+  w.f[3] = _mm512_sqrt_ps(dot3(tx, ty, tz, tx, ty, tz));
   return w;
-}
-
-/// isfinite on every lane: |v| < inf (false for NaN).
-DUALMAP_AVX512 inline __mmask16 finite16(__m512 v) {
-  const __m512 a = _mm512_castsi512_ps(
-      _mm512_and_si512(_mm512_castps_si512(v), _mm512_set1_epi32(0x7fffffff)));
-  return _mm512_cmp_ps_mask(a, _mm512_set1_ps(__builtin_inff()), _CMP_LT_OQ);
 }
 
 /// -v where `flip` is set (the sign bit, as gpu's unary minus).
@@ -248,14 +240,17 @@ DUALMAP_AVX512 void row_pass(const RowKernelArgs& a, int r, Scratch16& s) {
         _mm512_cvtepu8_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(s.flags + c)));
     const __mmask16 up_ok = _mm512_test_epi32_mask(fl, _mm512_set1_epi32(int(gpu::kMeshTriUpper)));
     const __mmask16 lo_ok = _mm512_test_epi32_mask(fl, _mm512_set1_epi32(int(gpu::kMeshTriLower)));
-    // cell_triangle_cross: upper cross(p01 - p00, p11 - p00), lower cross(p11 - p00, p10 - p00).
+    // cell_triangle_cross: upper cross(p01 - p00, p11 - p00), lower cross(p11 - p00, p10 - p00),
+    // each component's last subtraction zeroing the lanes whose flag is clear.
     const __m512 ax = sub(x01, x00), ay = sub(y01, y00), az = sub(z01, z00);
     const __m512 dx = sub(x11, x00), dy = sub(y11, y00), dz = sub(z11, z00);
     const __m512 bx = sub(x10, x00), by = sub(y10, y00), bz = sub(z10, z00);
-    const Weight16 up = weight(sub(mul(ay, dz), mul(az, dy)), sub(mul(az, dx), mul(ax, dz)),
-                               sub(mul(ax, dy), mul(ay, dx)), up_ok);
-    const Weight16 lo = weight(sub(mul(dy, bz), mul(dz, by)), sub(mul(dz, bx), mul(dx, bz)),
-                               sub(mul(dx, by), mul(dy, bx)), lo_ok);
+    const Weight16 up = weight(_mm512_maskz_sub_ps(up_ok, mul(ay, dz), mul(az, dy)),
+                               _mm512_maskz_sub_ps(up_ok, mul(az, dx), mul(ax, dz)),
+                               _mm512_maskz_sub_ps(up_ok, mul(ax, dy), mul(ay, dx)));
+    const Weight16 lo = weight(_mm512_maskz_sub_ps(lo_ok, mul(dy, bz), mul(dz, by)),
+                               _mm512_maskz_sub_ps(lo_ok, mul(dz, bx), mul(dx, bz)),
+                               _mm512_maskz_sub_ps(lo_ok, mul(dx, by), mul(dy, bx)));
     // triangle_six_sum: below = (upper + lower)(c) + upper(c - 1) from this cell row;
     // above = lower(c) + (upper + lower)(c - 1), stored for the next vertex row.
     Weight16 sum;
@@ -268,24 +263,25 @@ DUALMAP_AVX512 void row_pass(const RowKernelArgs& a, int r, Scratch16& s) {
       left_pair[k] = pair;
     }
     if constexpr (kNormals) {
-      // normal_from_sums at p = p00.
-      const __m512 len = _mm512_sqrt_ps(dot3(sum.f[0], sum.f[1], sum.f[2], sum.f[0], sum.f[1], sum.f[2]));
-      const __mmask16 ok = finite16(x00) & finite16(y00) & finite16(z00) &
-                           _mm512_cmp_ps_mask(sum.f[3], zero, _CMP_GT_OQ) &
-                           _mm512_cmp_ps_mask(len, zero, _CMP_GT_OQ);
-      const __m512 inv = _mm512_div_ps(one, len);
-      __m512 nx = mul(sum.f[0], inv), ny = mul(sum.f[1], inv), nz = mul(sum.f[2], inv);
-      const __m512 toward = dot3(nx, ny, nz, sub(ox, x00), sub(oy, y00), sub(oz, z00));
+      // normal_from_sums at p = p00: q = 1 / (|t| area), the flip applied to area q (the
+      // same bits as to t: negation commutes with rounding), the NaN of !ok by the masked ops.
+      const __m512 ss = dot3(sum.f[0], sum.f[1], sum.f[2], sum.f[0], sum.f[1], sum.f[2]);
+      const __m512 q = _mm512_div_ps(one, mul(_mm512_sqrt_ps(ss), sum.f[3]));
+      const __mmask16 ok = _mm512_cmp_ps_mask(q, zero, _CMP_GT_OQ) &
+                           _mm512_cmp_ps_mask(q, _mm512_set1_ps(gpu::kFloatMax), _CMP_LE_OQ);
+      const __m512 toward =
+          dot3(sum.f[0], sum.f[1], sum.f[2], sub(ox, x00), sub(oy, y00), sub(oz, z00));
       const __mmask16 flip = _mm512_cmp_ps_mask(toward, zero, _CMP_LT_OQ);
-      nx = negate_where(flip, nx), ny = negate_where(flip, ny), nz = negate_where(flip, nz);
-      // max_of(1 - len / area, 0): vmaxps(a, b) is a > b ? a : b, as max_of.
-      const __m512 pl = _mm512_max_ps(sub(one, _mm512_div_ps(len, sum.f[3])), zero);
+      const __m512 scale = negate_where(flip, mul(sum.f[3], q));
+      const __m512 nx = _mm512_mask_mul_ps(nan, ok, sum.f[0], scale),
+                   ny = _mm512_mask_mul_ps(nan, ok, sum.f[1], scale),
+                   nz = _mm512_mask_mul_ps(nan, ok, sum.f[2], scale);
+      // max_of(1 - ss q, 0): vmaxps(a, b) is a > b ? a : b, as max_of.
+      const __m512 pl = _mm512_mask_max_ps(nan, ok, sub(one, mul(ss, q)), zero);
       const size_t i = static_cast<size_t>(r) * cols + c;  // first vertex of the 16
       const int lanes = cols - c < kLanes ? static_cast<int>(cols - c) : static_cast<int>(kLanes);
-      interleave_store(a.normal + 3 * i, _mm512_mask_mov_ps(nan, ok, nx),
-                       _mm512_mask_mov_ps(nan, ok, ny), _mm512_mask_mov_ps(nan, ok, nz), 3 * lanes);
-      _mm512_mask_storeu_ps(a.planarity + i, static_cast<__mmask16>((1u << lanes) - 1u),
-                            _mm512_mask_mov_ps(nan, ok, pl));
+      interleave_store(a.normal + 3 * i, nx, ny, nz, 3 * lanes);
+      _mm512_mask_storeu_ps(a.planarity + i, static_cast<__mmask16>((1u << lanes) - 1u), pl);
     }
   }
 }

@@ -25,6 +25,7 @@ bool finite1(float x) { return (floatBitsToUint(x) & 0x7f800000u) != 0x7f800000u
 bool all_finite(vec3 p) { return finite1(p.x) && finite1(p.y) && finite1(p.z); }
 
 float nan_value() { return uintBitsToFloat(0x7fc00000u); }
+const float kFloatMax = 3.40282347e+38;  // the largest finite float
 
 // asin on |x| <= 0.5: the classic odd minimax polynomial x + x^3 P(x^2) (coefficients of
 // S. L. Moshier's Cephes asinf).

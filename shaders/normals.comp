@@ -48,12 +48,11 @@ struct TriangleWeight {
 };
 
 TriangleWeight triangle_weight(vec3 t, bool valid) {
-  precise float len = length3(t);
-  const bool ok = valid && len > 0.0;
   const vec3 zero = vec3(0.0, 0.0, 0.0);
   TriangleWeight w;
-  w.t = ok ? t : zero;
-  w.area = ok ? len : 0.0;
+  w.t = valid ? t : zero;
+  precise float len = length3(w.t);
+  w.area = len;
   return w;
 }
 
@@ -73,13 +72,14 @@ TriangleWeight triangle_six_sum(TriangleWeight w0, TriangleWeight w1, TriangleWe
   return triangle_weight_add(below, above);
 }
 
-void normal_from_sums(TriangleWeight s, vec3 p, bool valid_p, vec3 origin, out vec3 n_out,
+void normal_from_sums(TriangleWeight s, vec3 p, vec3 origin, out vec3 n_out,
                       out float planarity_out) {
-  precise float len = length3(s.t);
-  const bool ok = valid_p && s.area > 0.0 && len > 0.0;
-  precise vec3 unit = s.t * (1.0 / len);
-  const vec3 n = orient_toward(unit, p, origin);
-  precise float pl = max_of(1.0 - len / s.area, 0.0);
+  precise float ss = dot3(s.t, s.t);
+  precise float len = sqrt(ss);
+  precise float q = 1.0 / (len * s.area);
+  const bool ok = q > 0.0 && q <= kFloatMax;
+  precise vec3 n = orient_toward(s.t, p, origin) * (s.area * q);
+  precise float pl = max_of(1.0 - ss * q, 0.0);
   const vec3 nan3 = vec3(nan_value(), nan_value(), nan_value());
   n_out = ok ? n : nan3;
   planarity_out = ok ? pl : nan_value();
@@ -100,8 +100,7 @@ void normal_triangle(uint r, uint c, out vec3 n_out, out float planarity_out) {
       cell_share(ir - 1, ic, false), cell_share(ir - 1, ic - 1, true),
       cell_share(ir - 1, ic - 1, false));
   const vec3 p = load_point(r * prm.cols + c);
-  normal_from_sums(s, p, all_finite(p), vec3(prm.origin_x, prm.origin_y, prm.origin_z), n_out,
-                   planarity_out);
+  normal_from_sums(s, p, vec3(prm.origin_x, prm.origin_y, prm.origin_z), n_out, planarity_out);
 }
 
 void pca_window_reach(uint r, uint c, out uint reach[DUALMAP_PCA_MAX_WINDOW]) {
