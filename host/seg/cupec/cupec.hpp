@@ -52,8 +52,10 @@ struct CupecParams {
   /// Alg. 2 line 5, beyond the report: G keeps only the vertices within expand_depth mesh
   /// steps (BFS layers) of F when the part beyond reaches F'' (the band where F's plane runs on
   /// across F', far from their boundary); expand_segment.cpp says why. 0 = unbounded (the
-  /// report's G). >= 0.
-  int expand_depth = 8;
+  /// report's G). >= 0. 5 (was 8): on the simulator's scenes the labels are still those of the
+  /// unbounded G (test CupecSim.BoundedG...; 4 changes polyhedra's), and table_scene_mug's
+  /// Alg. 2-3 takes 21 % fewer instructions (docs/cupec.md, fifth round).
+  int expand_depth = 5;
 };
 
 /// Range noise of a scan along the surface normal, metres: the median over vertices of the

@@ -72,7 +72,12 @@ ExpandStats expand_segment(State& s, int32_t f, const std::vector<int32_t>& fron
     // A far part that touches no F'' (G takes the rest of F', e.g. a fragment lying on F's
     // plane) is kept whole: there the report's G moves entirely to F (line 19 with no F''),
     // at any depth. Tests: CupecSim.BoundedG... (labels of the unbounded G on the simulator's
-    // scenes) and every quality test; docs/cupec.md has the figures.
+    // scenes) and every quality test; docs/cupec.md has the figures. The depth is 5 layers
+    // (CupecParams::expand_depth; 8 before): all of Alg. 2-3 (Connect's flood and BFS, the
+    // components, the cut) works on G, so its cost follows |G| (table_scene_mug: |G| summed
+    // over the steps 111 k at 8 layers, 73 k at 4; Alg. 2-3 instructions -21 % at 5). At 5 the
+    // simulator's scenes keep the labels of the unbounded G; at 4 polyhedra's change, at 3
+    // its boundary error rises from 0.0053 to 0.0087.
     // The F' neighbours of G's vertices that fail (2) are the vertices of F'' next to G:
     // Connect's seeds (line 7), listed here in the order Connect's own scan of G finds them
     // (G's vertices in order, directions lowest first; a vertex that fails (2) never joins G,
