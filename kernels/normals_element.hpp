@@ -75,8 +75,9 @@ inline TriangleWeight triangle_six_sum(TriangleWeight w0, TriangleWeight w1, Tri
 /// clamped at 0 against rounding). One division serves both quotients: with
 /// q = 1 / (|s.t| s.area), 1 / |s.t| = s.area q and |s.t| / s.area = |s.t|^2 q. No valid
 /// incident triangle (s.area = 0), a zero sum, or |s.t| s.area outside the float range (q
-/// zero or infinite: triangles with edges over ~1e9 m or under ~1e-10 m, which no scan's
-/// mesh has): n and planarity NaN. p needs no test of its own: a vertex with a valid incident
+/// zero or infinite: |s.t| s.area above ~3e38 or below ~3e-39, i.e. incident triangles of
+/// twice-areas over ~1e19 or under ~5e-20 square metres, which no scan's mesh has): n and
+/// planarity NaN. p needs no test of its own: a vertex with a valid incident
 /// triangle is one of its finite corners (triangle_weight).
 inline void normal_from_sums(TriangleWeight s, vec3 p, vec3 origin, vec3& n_out,
                              float& planarity_out) {
