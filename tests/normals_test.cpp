@@ -10,6 +10,7 @@
 #include "kernel_scenes.hpp"
 #include "kernels/normals.hpp"
 #include "kernels/normals_compare.hpp"
+#include "kernels/normals_element.hpp"
 
 namespace dualmap {
 namespace {
@@ -148,6 +149,49 @@ TEST(Normals, DegenerateInputsGiveNaN) {
         EXPECT_TRUE(std::isnan(nm.planarity[i]));
       }
     }
+  }
+}
+
+// normal_from_sums (the Triangle method's last step, one division for both quotients): the
+// unit normal toward the sensor, planarity 1 - |sum t| / sum |t|, and NaN where there is no sum
+// or |sum t| sum |t| leaves the float range.
+TEST(Normals, TriangleSumsGiveTheNormalThePlanarityOrNaN) {
+  using gpu::TriangleWeight;
+  using gpu::vec3;
+  const vec3 origin = {0.0f, 0.0f, 0.0f};
+  vec3 n;
+  float pl;
+  // Two coplanar shares facing the sensor at the origin from p = (0, 0, -5): n = +z, flat.
+  gpu::normal_from_sums(TriangleWeight{{0.0f, 0.0f, 2.0f}, 2.0f}, vec3{0.0f, 0.0f, -5.0f}, origin,
+                        n, pl);
+  EXPECT_FLOAT_EQ(n.z, 1.0f);
+  EXPECT_EQ(n.x, 0.0f);
+  EXPECT_EQ(n.y, 0.0f);
+  EXPECT_EQ(pl, 0.0f);
+  // The same sum seen from the other side: flipped toward the sensor.
+  gpu::normal_from_sums(TriangleWeight{{0.0f, 0.0f, 2.0f}, 2.0f}, vec3{0.0f, 0.0f, 5.0f}, origin,
+                        n, pl);
+  EXPECT_FLOAT_EQ(n.z, -1.0f);
+  // Two unit shares 90 degrees apart: |sum t| = sqrt 2 of sum |t| = 2.
+  gpu::normal_from_sums(TriangleWeight{{1.0f, 0.0f, 1.0f}, 2.0f}, vec3{-1.0f, 0.0f, -1.0f},
+                        origin, n, pl);
+  EXPECT_NEAR(n.x, 0.70710678f, 1e-6f);
+  EXPECT_NEAR(n.z, 0.70710678f, 1e-6f);
+  EXPECT_NEAR(pl, 1.0f - 0.70710678f, 1e-6f);
+  // No valid triangle, a zero sum, and sums whose product |sum t| sum |t| under- or overflows.
+  for (const TriangleWeight& s :
+       {TriangleWeight{{0.0f, 0.0f, 0.0f}, 0.0f}, TriangleWeight{{0.0f, 0.0f, 0.0f}, 1.0f},
+        TriangleWeight{{0.0f, 0.0f, 1e-20f}, 1e-20f}, TriangleWeight{{0.0f, 0.0f, 1e20f}, 1e20f}}) {
+    gpu::normal_from_sums(s, vec3{0.0f, 0.0f, -5.0f}, origin, n, pl);
+    EXPECT_TRUE(std::isnan(n.x) && std::isnan(n.y) && std::isnan(n.z));
+    EXPECT_TRUE(std::isnan(pl));
+  }
+  // Just inside the range on both sides: a normal.
+  for (const float a : {1e-19f, 1e19f}) {
+    gpu::normal_from_sums(TriangleWeight{{0.0f, 0.0f, a}, a}, vec3{0.0f, 0.0f, -5.0f}, origin, n,
+                          pl);
+    EXPECT_FLOAT_EQ(n.z, 1.0f);
+    EXPECT_EQ(pl, 0.0f);
   }
 }
 
