@@ -16,15 +16,12 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-typedef double D4 __attribute__((vector_size(32)));
-typedef int64_t I4 __attribute__((vector_size(32)));
+typedef cupec::MomentLanes::D4 D4;
 
 /// The final fit's pass: cnt[id] += the points of segment id (cnt[0]: of none) and sums[id]
 /// (origin = its first, lowest vertex) += MomentSums::add of each, in ascending vertex order:
 /// the sums State::fit forms from the segment's ascending vertex list. The current run's sums
-/// stay in registers, as lanes: (x, y, z, xx) and (xy, xz, yy, yz) (x * 1 is x exactly; each
-/// lane the same IEEE operations in the same order as MomentSums::add, no FMA under
-/// -ffp-contract=off), so the same bits whatever the clone.
+/// stay in registers, as MomentLanes' lanes (the same bits whatever the clone).
 DUALMAP_CPU_CLONES
 void count_and_sum(const int32_t* __restrict seg, const float* __restrict xyz, size_t n,
                    int32_t* __restrict cnt, cupec::SegmentSums* __restrict sums) {
@@ -36,8 +33,7 @@ void count_and_sum(const int32_t* __restrict seg, const float* __restrict xyz, s
     if (cur <= 0) return;
     cupec::SegmentSums& t = sums[cur];
     for (int j = 0; j < 3; ++j) t.origin[j] = origin[j];
-    for (int j = 0; j < 4; ++j) t.m.s[j] = first[j], t.m.s[4 + j] = second[j];
-    t.m.s[8] = zz;
+    cupec::MomentLanes::store(first, second, zz, t.m.s);
   };
   for (size_t v = 0; v < n; ++v) {
     const int32_t id = seg[v];
@@ -62,10 +58,7 @@ void count_and_sum(const int32_t* __restrict seg, const float* __restrict xyz, s
     }
     ++c;
     if (cur <= 0) continue;
-    const D4 d = D4{q[0], q[1], q[2], q[0]} - origin;  // x, y, z, x
-    first += d * D4{1.0, 1.0, 1.0, d[0]};
-    second += __builtin_shuffle(d, I4{0, 0, 1, 1}) * __builtin_shuffle(d, I4{1, 2, 1, 2});
-    zz += d[2] * d[2];
+    cupec::MomentLanes::add(D4{q[0], q[1], q[2], q[0]} - origin, first, second, zz);
   }
   put_back();
 }

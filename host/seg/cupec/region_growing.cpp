@@ -154,36 +154,28 @@ void release(State& s, Pass& p) {
   p.marked = false;
 }
 
-typedef double D4 __attribute__((vector_size(32)));
-
-/// State::fit's moment sums of `count` vertices (relative to vertices[0]), in their order with
-/// MomentSums::add's operations: lane j of a vector sum is sum j of MomentSums::add, each lane
-/// the same IEEE adds and multiplies in the same order (x * 1 is x exactly; no FMA under
-/// -ffp-contract=off), so the same bits whatever the clone.
+/// State::fit's moment sums of `count` vertices (relative to vertices[0]), in their order
+/// (MomentLanes: MomentSums::add's operations, the same bits whatever the clone).
 DUALMAP_CPU_CLONES
 void member_sums(const float* __restrict xyz, const int32_t* __restrict vertices, size_t count,
-                 double* __restrict out9) {
+                 MomentSums& out) {
   const size_t o = 3 * static_cast<size_t>(vertices[0]);
   const double ox = xyz[o], oy = xyz[o + 1], oz = xyz[o + 2];
-  D4 first = {0, 0, 0, 0};   // x, y, z, xx
-  D4 second = {0, 0, 0, 0};  // xy, xz, yy, yz
+  MomentLanes::D4 first = {0, 0, 0, 0}, second = {0, 0, 0, 0};
   double zz = 0;
   for (size_t i = 0; i < count; ++i) {
     const float* q = xyz + 3 * static_cast<size_t>(vertices[i]);
     const double x = static_cast<double>(q[0]) - ox, y = static_cast<double>(q[1]) - oy,
                  z = static_cast<double>(q[2]) - oz;
-    first += D4{x, y, z, x} * D4{1.0, 1.0, 1.0, x};
-    second += D4{x, x, y, y} * D4{y, z, y, z};
-    zz += z * z;
+    MomentLanes::add(MomentLanes::D4{x, y, z, x}, first, second, zz);
   }
-  for (int j = 0; j < 4; ++j) out9[j] = first[j], out9[4 + j] = second[j];
-  out9[8] = zz;
+  MomentLanes::store(first, second, zz, out.s);
 }
 
 /// State::fit's moment sums of p.members (relative to the seed, members[0]): the sums
 /// State::fit forms from the list, so the same fit.
 const MomentSums& sums_of(const State& s, Pass& p) {
-  if (!p.summed) member_sums(s.xyz, p.members, p.count, p.sums.s);
+  if (!p.summed) member_sums(s.xyz, p.members, p.count, p.sums);
   p.summed = true;
   return p.sums;
 }
@@ -193,6 +185,7 @@ const MomentSums& sums_of(const State& s, Pass& p) {
 DUALMAP_CPU_CLONES
 void normal_sum(const float* __restrict nrm, const int32_t* __restrict vertices, size_t count,
                 double* __restrict out3) {
+  typedef MomentLanes::D4 D4;
   D4 sum = {0, 0, 0, 0};
   for (size_t i = 0; i < count; ++i) {
     const float* q = nrm + 3 * static_cast<size_t>(vertices[i]);

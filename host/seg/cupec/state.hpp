@@ -116,6 +116,28 @@ struct MomentSums {
   }
 };
 
+/// MomentSums::add in vector lanes, for loops the compiler vectorises per CPU clone: the sums
+/// kept as first = (x, y, z, xx), second = (xy, xz, yy, yz) and zz, each lane the same IEEE
+/// operations in the same order as MomentSums::add (x * 1 is x exactly; no FMA under
+/// -ffp-contract=off), so the same bits whatever the clone. The one lane form of the sums
+/// (region_growing.cpp's member sums, segment_cupec's final-fit pass); the caller keeps the
+/// three sums in its own registers.
+struct MomentLanes {
+  typedef double D4 __attribute__((vector_size(32)));
+  typedef int64_t I4 __attribute__((vector_size(32)));
+  /// Adds the point whose lanes d are (x, y, z, x) relative to the origin.
+  [[gnu::always_inline]] static void add(D4 d, D4& first, D4& second, double& zz) {
+    first += d * D4{1.0, 1.0, 1.0, d[0]};
+    second += __builtin_shuffle(d, I4{0, 0, 1, 1}) * __builtin_shuffle(d, I4{1, 2, 1, 2});
+    zz += d[2] * d[2];
+  }
+  /// The three sums as MomentSums' s[0..8].
+  static void store(D4 first, D4 second, double zz, double* out9) {
+    for (int j = 0; j < 4; ++j) out9[j] = first[j], out9[4 + j] = second[j];
+    out9[8] = zz;
+  }
+};
+
 /// A list of int32 entries whose memory is not filled when it grows (its owner writes every
 /// entry before reading it): no first-touch cost for pages a call never uses.
 class RawList {
