@@ -43,8 +43,13 @@ double process_cpu_s() {
 /// Wall seconds of segment_cupec's host stages (its stage_ms), summed over the iterations.
 struct StageSeconds {
   double noise = 0, setup = 0, order = 0, grow = 0, expand = 0, fit = 0;
+  double growth_work = 0;  ///< Alg. 1's growth time, on whichever thread grew
   void add(const Segmentation& seg) {
     for (const auto& [name, ms] : seg.stage_ms) {
+      if (name.find("overlapped") != std::string::npos) {  // not a stage: it overlaps others
+        growth_work += ms / 1e3;
+        continue;
+      }
       double* to = name.find("seed order") != std::string::npos ? &order
                    : name.find("noise") != std::string::npos    ? &noise
                    : name.find("setup") != std::string::npos  ? &setup
@@ -63,6 +68,7 @@ struct StageSeconds {
     state.counters["grow_ms"] = 1e3 * grow / it;
     state.counters["expand_ms"] = 1e3 * expand / it;
     state.counters["fit_ms"] = 1e3 * fit / it;
+    state.counters["growth_work_ms"] = 1e3 * growth_work / it;
   }
 };
 

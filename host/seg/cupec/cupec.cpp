@@ -4,7 +4,7 @@
 #include <chrono>
 
 #include "host/seg/cupec/expand_segment.hpp"
-#include "host/seg/cupec/region_growing.hpp"
+#include "host/seg/cupec/grow_pipeline.hpp"
 #include "host/seg/cupec/seed_order.hpp"
 #include "host/seg/cupec/state.hpp"
 #include "kernels/cpu_clones.hpp"
@@ -93,29 +93,10 @@ Segmentation segment_cupec(const Exec& exec, const Scan& scan, const Mesh& mesh,
   cupec::seed_order(s.usable.data(), s.n, params.seed, order, s.draws);
   out.stage_ms.emplace_back("cupec seed order", ms_since(t0));
 
-  // One clock reading after each grow and each expand: the time between readings goes to the
-  // stage that ends there, so the loop's own work (skipping assigned seeds, a segment's
-  // entries) is in the grow time and nothing between the stages goes untimed.
-  double grow_ms = 0.0, expand_ms = 0.0;
-  std::vector<int32_t>& frontier = s.list_f;  // the members next to earlier segments
-  using ms = std::chrono::duration<double, std::milli>;
-  auto tick = clock::now();
-  const uint8_t* in_segment = s.grow_status.data();  // s.seg != 0 as a byte (region_growing.cpp)
-  for (int32_t seed : order) {  // Alg. 1 lines 4-12: until no points are left in A
-    if (in_segment[seed] != cupec::State::kGrowFree) continue;
-    const int32_t id = static_cast<int32_t>(s.planes.size());  // line 11: j <- j + 1
-    s.planes.emplace_back();
-    s.size.push_back(0);
-    cupec::grow_segment(s, seed, id, frontier);  // lines 6-7; line 10 (s.seg != 0 leaves A)
-    if (params.expand && s.size[id] >= params.expand_min_size) {
-      const auto tg = clock::now();
-      grow_ms += ms(tg - tick).count();
-      cupec::expand_segment(s, id, frontier);  // line 8
-      tick = clock::now();
-      expand_ms += ms(tick - tg).count();
-    }
-  }
-  grow_ms += ms(clock::now() - tick).count();
+  // Alg. 1 lines 4-12, the growth of later segments overlapping the expansion of earlier ones
+  // on a second thread (grow_pipeline.hpp says why that is the serial loop's result).
+  const cupec::GrowExpandTimes times = cupec::grow_and_expand(s, exec);
+  double grow_ms = times.grow_ms, expand_ms = times.expand_ms;
   if (params.expand && params.expand_passes > 1) {
     auto te = clock::now();
     cupec::expand_again(s);  // beyond the report: expand_segment.cpp says why
@@ -123,6 +104,9 @@ Segmentation segment_cupec(const Exec& exec, const Scan& scan, const Mesh& mesh,
   }
   out.stage_ms.emplace_back("cupec grow (Alg. 1)", grow_ms);
   out.stage_ms.emplace_back("cupec expand (Alg. 2-3)", expand_ms);
+  // The growth's own time, on whichever thread grew (above, "grow" is only the part of it the
+  // expansions did not hide); not a stage of its own: it overlaps the two above.
+  out.stage_ms.emplace_back("cupec Alg. 1 growth, overlapped", times.grow_work_ms);
 
   // Line 9/13: the segments, with labels made dense over those of at least min_size points and
   // planes refitted by least squares to their final point sets (ExpandSegment moved points

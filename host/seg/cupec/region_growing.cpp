@@ -266,7 +266,7 @@ bool run(State& s, int seed, const Plane& plane, bool normal_test, Pass& out, bo
 
 }  // namespace
 
-void grow_segment(State& s, int seed, int32_t id, std::vector<int32_t>& frontier) {
+GrownSegment grow_members(State& s, int seed) {
   // Alg. 1 lines 5-7: the plane through the seed point with the seed normal.
   Plane plane;
   plane.n = s.normal(seed).normalized();
@@ -337,15 +337,18 @@ void grow_segment(State& s, int seed, int32_t id, std::vector<int32_t>& frontier
   }
   release(s, pass_a);
   release(s, pass_b);
+  uint8_t* st = s.grow_status.data();  // line 10: the members leave A
+  for (size_t i = 0; i < members->count; ++i) st[members->members[i]] = State::kGrowAssigned;
+  return {plane, members->members, members->count, members->frontier, members->frontier_count};
+}
+
+void grow_segment(State& s, int seed, int32_t id, std::vector<int32_t>& frontier) {
+  const GrownSegment g = grow_members(s, seed);
   int32_t* seg = s.seg.data();
-  uint8_t* st = s.grow_status.data();
-  for (size_t i = 0; i < members->count; ++i) {
-    seg[members->members[i]] = id;
-    st[members->members[i]] = State::kGrowAssigned;
-  }
-  s.planes[id] = plane;
-  s.size[id] = static_cast<int32_t>(members->count);
-  frontier.assign(members->frontier, members->frontier + members->frontier_count);
+  for (size_t i = 0; i < g.count; ++i) seg[g.members[i]] = id;
+  s.planes[id] = g.plane;
+  s.size[id] = static_cast<int32_t>(g.count);
+  frontier.assign(g.frontier, g.frontier + g.frontier_count);
 }
 
 }  // namespace dualmap::cupec

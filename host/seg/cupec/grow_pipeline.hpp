@@ -1,0 +1,34 @@
+#pragma once
+// Alg. 1 of ARP3D.TR3 (lines 4-12: grow a segment from a random seed, ExpandSegment it, until A
+// is empty) with the growth of later segments overlapping the expansion of earlier ones.
+//
+// Why that is the serial loop's result: the growth of line 7 considers only the points still
+// in A, and ExpandSegment (line 8) moves points between segments already made and never
+// returns one to A (Alg. 2 grows F into its neighbours F' only). So which points are in A
+// after segment j is grown, and hence the next seed (line 5) and the next segment's points,
+// plane and frontier, depend on the growths alone, not on the expansions between them
+// (grow_members reads s.grow_status, never s.seg). One thread can therefore grow segment after
+// segment while another publishes each into s.seg, s.planes and s.size and runs its
+// ExpandSegment, in segment order: each expansion sees the state of the serial loop.
+#include "host/seg/cupec/state.hpp"
+#include "kernels/backend.hpp"
+
+namespace dualmap::cupec {
+
+/// Wall and work milliseconds of grow_and_expand.
+struct GrowExpandTimes {
+  double grow_ms = 0;    ///< wall time of the loop not spent in ExpandSegment
+  double expand_ms = 0;  ///< time spent in ExpandSegment (the publishing thread)
+  double grow_work_ms = 0;  ///< time spent growing, on whichever thread grew
+};
+
+/// Alg. 1 lines 4-12 over the seeds s.order (segment_cupec's seed order): every free seed
+/// grows a segment (grow_members), which gets the next id and, when params.expand and it has
+/// at least params.expand_min_size points, ExpandSegment. On exec with 2 or more CPU threads
+/// the growth runs ahead on a second thread (detail::run_blocks with two blocks); serially it
+/// is the plain loop. The result is the same bits either way (the header says why).
+/// `only_publisher` (for tests): no growing thread; the publishing side grows each segment
+/// itself when it needs it (the path it takes while the growing thread has not started).
+GrowExpandTimes grow_and_expand(State& s, const Exec& exec, bool only_publisher = false);
+
+}  // namespace dualmap::cupec
