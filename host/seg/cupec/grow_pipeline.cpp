@@ -26,20 +26,35 @@ struct Record {
   uint32_t count, members_at, frontier_at, frontier_count;
 };
 
-/// The segments grown so far, in segment order, and what the growing side needs to go on.
-/// Storage is kept per calling thread from call to call (uninitialised: no page is touched
-/// that a call does not write). Entries [0, ready) are complete and never change again.
+/// A flag one thread at a time holds (acquire / release: what the holder wrote is seen by the
+/// next holder).
+struct SpinLock {
+  std::atomic<bool> held{false};
+  bool try_lock() {
+    return !held.load(std::memory_order_relaxed) && !held.exchange(true, std::memory_order_acquire);
+  }
+  void unlock() { held.store(false, std::memory_order_release); }
+};
+
+/// The segments grown so far, in segment order, and the progress of both sides. Storage is
+/// kept per calling thread from call to call (uninitialised: no page is touched that a call
+/// does not write). Records [0, ready) are complete and never change again.
 struct GrowLog {
   std::unique_ptr<Record[]> records;
   size_t record_capacity = 0;
   RawList members, frontier;  // every vertex is a member of at most one segment: n entries
-  // Growing side, guarded by `busy` (whoever holds it grows the next segment).
+  // Growing side, guarded by grow_lock (whoever holds it grows the next segment).
+  SpinLock grow_lock;
   size_t cursor = 0;  // next position in s.order to try as a seed (line 5)
   size_t members_used = 0, frontier_used = 0;
-  std::atomic<bool> busy{false};
   std::atomic<size_t> ready{0};  // records complete (release: their contents are visible)
   std::atomic<bool> done{false};  // no seed left in A: `ready` is final
-  std::atomic<bool> growing{false};  // the growing thread runs: the publishing one only waits
+  std::atomic<bool> growing{false};  // block 0 has started: it grows every segment
+  double grow_ms = 0;  // block 0's growth time
+  // Publishing side, guarded by publish_lock (whoever holds it publishes the next record).
+  SpinLock publish_lock;
+  std::atomic<size_t> published{0};
+  double expand_ms = 0;
 
   void reset(size_t n, size_t seeds) {
     if (record_capacity < seeds) {
@@ -49,14 +64,21 @@ struct GrowLog {
     members.reserve(n);
     frontier.reserve(n);
     cursor = members_used = frontier_used = 0;
-    busy.store(false);
     ready.store(0);
     done.store(false);
     growing.store(false);
+    published.store(0);
+    expand_ms = grow_ms = 0;
   }
-  bool try_lock() { return !busy.load(std::memory_order_relaxed) && !busy.exchange(true, std::memory_order_acquire); }
-  void unlock() { busy.store(false, std::memory_order_release); }
+  /// Every record published: the loop of lines 4-12 is over.
+  bool finished() const {
+    return done.load(std::memory_order_acquire) &&
+           published.load(std::memory_order_acquire) == ready.load(std::memory_order_acquire);
+  }
 };
+
+/// Block 1 publishes nothing when it starts this late (milliseconds after the loop began).
+constexpr double kLateStartMs = 0.2;
 
 /// A short pause in a wait loop; after a while it lets another thread have the core.
 inline void relax(unsigned& spins) {
@@ -69,8 +91,8 @@ inline void relax(unsigned& spins) {
   }
 }
 
-/// Lines 5-7 once, with `log.busy` held: the next seed still in A (s.order from log.cursor)
-/// grows a segment, appended to the log. Sets log.done instead when A holds no seed.
+/// Lines 5-7 once, with log.grow_lock held: the next seed still in A (s.order from
+/// log.cursor) grows a segment, appended to the log. Sets log.done instead when A holds no seed.
 void grow_next(State& s, GrowLog& log) {
   const uint8_t* status = s.grow_status.data();
   const size_t seeds = s.order.size();
@@ -95,59 +117,76 @@ void grow_next(State& s, GrowLog& log) {
   log.ready.store(k + 1, std::memory_order_release);
 }
 
-/// The growing thread: grows segment after segment until A has no seed left.
-void grow_all(State& s, GrowLog& log) {
+/// Record k = log.published, with log.publish_lock held and k < log.ready: labels segment k's
+/// points in s.seg (line 10), appends its plane and size (line 11's id) and runs its
+/// ExpandSegment (line 8), as the serial loop does right after growing it.
+void publish_next(State& s, GrowLog& log) {
+  const size_t k = log.published.load(std::memory_order_relaxed);
+  const Record& r = log.records[k];
+  const int32_t id = static_cast<int32_t>(s.planes.size());  // line 11: j <- j + 1
+  Plane plane;
+  plane.n = Eigen::Vector3d(r.plane[0], r.plane[1], r.plane[2]);
+  plane.d = r.plane[3];
+  s.planes.push_back(plane);
+  s.size.push_back(static_cast<int32_t>(r.count));
+  int32_t* seg = s.seg.data();
+  const int32_t* members = log.members.data() + r.members_at;
+  for (uint32_t i = 0; i < r.count; ++i) seg[members[i]] = id;
+  if (s.params.expand && static_cast<int32_t>(r.count) >= s.params.expand_min_size) {
+    const int32_t* f = log.frontier.data() + r.frontier_at;
+    s.list_f.assign(f, f + r.frontier_count);
+    const auto t0 = clock_type::now();
+    expand_segment(s, id, s.list_f);  // line 8
+    log.expand_ms += ms(clock_type::now() - t0).count();
+  }
+  log.published.store(k + 1, std::memory_order_release);
+}
+
+/// Publishes one record when one is waiting and the lock is free; true when it did.
+bool try_publish(State& s, GrowLog& log) {
+  if (log.published.load(std::memory_order_acquire) >= log.ready.load(std::memory_order_acquire) ||
+      !log.publish_lock.try_lock())
+    return false;
+  const bool any = log.published.load(std::memory_order_relaxed) < log.ready.load(std::memory_order_acquire);
+  if (any) publish_next(s, log);
+  log.publish_lock.unlock();
+  return any;
+}
+
+/// Block 0: grows every segment, then publishes whatever block 1 has not (so the loop ends
+/// even when no second thread ever runs block 1 alongside).
+void grow_then_publish(State& s, GrowLog& log) {
   log.growing.store(true, std::memory_order_relaxed);
+  const auto t0 = clock_type::now();
   unsigned spins = 0;
   while (!log.done.load(std::memory_order_acquire)) {
-    if (!log.try_lock()) {  // the publishing side is growing the segment it waits for
+    if (!log.grow_lock.try_lock()) {  // block 1 grows the segment it waits for
       relax(spins);
       continue;
     }
     if (!log.done.load(std::memory_order_relaxed)) grow_next(s, log);
-    log.unlock();
+    log.grow_lock.unlock();
   }
+  log.grow_ms = ms(clock_type::now() - t0).count();
+  while (!log.finished())
+    if (!try_publish(s, log)) relax(spins);
 }
 
-/// The publishing thread: segment after segment in order, labels them in s.seg, appends their
-/// plane and size (line 11's id) and runs ExpandSegment (line 8) as the serial loop does. When
-/// the next segment is not grown yet it grows it itself (so it never waits on a thread that
-/// may not run: with one worker the blocks run one after the other, in either order).
-double publish_all(State& s, GrowLog& log) {
-  double expand_ms = 0;
-  const CupecParams& p = s.params;
-  int32_t* seg = s.seg.data();
-  for (size_t k = 0;; ++k) {
-    unsigned spins = 0;
-    while (log.ready.load(std::memory_order_acquire) <= k) {
-      if (log.done.load(std::memory_order_acquire)) break;
-      if (!log.growing.load(std::memory_order_relaxed) && log.try_lock()) {
-        if (!log.done.load(std::memory_order_relaxed) && log.ready.load(std::memory_order_relaxed) <= k)
-          grow_next(s, log);
-        log.unlock();
-      } else {
-        relax(spins);
-      }
-    }
-    if (log.ready.load(std::memory_order_acquire) <= k) break;  // done: A is empty (line 4)
-    const Record& r = log.records[k];
-    const int32_t id = static_cast<int32_t>(s.planes.size());  // line 11: j <- j + 1
-    Plane plane;
-    plane.n = Eigen::Vector3d(r.plane[0], r.plane[1], r.plane[2]);
-    plane.d = r.plane[3];
-    s.planes.push_back(plane);
-    s.size.push_back(static_cast<int32_t>(r.count));
-    const int32_t* members = log.members.data() + r.members_at;
-    for (uint32_t i = 0; i < r.count; ++i) seg[members[i]] = id;  // line 10: F_j leaves A
-    if (p.expand && static_cast<int32_t>(r.count) >= p.expand_min_size) {
-      const int32_t* f = log.frontier.data() + r.frontier_at;
-      s.list_f.assign(f, f + r.frontier_count);
-      const auto t0 = clock_type::now();
-      expand_segment(s, id, s.list_f);  // line 8
-      expand_ms += ms(clock_type::now() - t0).count();
+/// Block 1: publishes records as they come. When none is waiting and block 0 has not started
+/// (with one thread it may run after this block), it grows the next segment itself, so it
+/// never waits for a block that is not running.
+void publish_as_grown(State& s, GrowLog& log) {
+  unsigned spins = 0;
+  while (!log.finished()) {
+    if (try_publish(s, log)) continue;
+    if (!log.growing.load(std::memory_order_relaxed) && !log.done.load(std::memory_order_acquire) &&
+        log.grow_lock.try_lock()) {
+      if (!log.done.load(std::memory_order_relaxed)) grow_next(s, log);
+      log.grow_lock.unlock();
+    } else {
+      relax(spins);
     }
   }
-  return expand_ms;
 }
 
 }  // namespace
@@ -183,25 +222,27 @@ GrowExpandTimes grow_and_expand(State& s, const Exec& exec, bool only_publisher)
   struct Ctx {
     State* s;
     GrowLog* log;
-    double expand_ms, grow_ms;
     bool only_publisher;
-  } ctx{&s, &log, 0, 0, only_publisher};
-  // Block 0 (the calling thread, under TBB) grows; block 1, the publishing side, runs on the
-  // second thread from when it is free, or after block 0 when it never is.
+    clock_type::time_point t0;
+  } ctx{&s, &log, only_publisher, t0};
+  // Block 0 (the calling thread, under TBB) grows; block 1 publishes on the second thread
+  // from when that is free; whatever it has not published when the growth ends, block 0 does.
   detail::run_blocks(exec, only_publisher ? 1 : 2, [](void* p, int block) {
     Ctx& c = *static_cast<Ctx*>(p);
     if (block == 0 && !c.only_publisher) {
-      const auto g0 = clock_type::now();
-      grow_all(*c.s, *c.log);
-      c.grow_ms = ms(clock_type::now() - g0).count();
-    } else {
-      c.expand_ms = publish_all(*c.s, *c.log);
+      grow_then_publish(*c.s, *c.log);
+      return;
     }
+    // A second thread that starts late had no free core: it would likely lose it again in
+    // the middle of an expansion, which block 0 then waits for. Leave the records to block 0.
+    if (c.log->growing.load(std::memory_order_relaxed) && ms(clock_type::now() - c.t0).count() > kLateStartMs)
+      return;
+    publish_as_grown(*c.s, *c.log);
   }, &ctx);
   const double wall = ms(clock_type::now() - t0).count();
-  t.expand_ms = ctx.expand_ms;
-  t.grow_ms = wall - ctx.expand_ms;
-  t.grow_work_ms = ctx.grow_ms;
+  t.expand_ms = log.expand_ms;
+  t.grow_ms = wall - log.expand_ms;
+  t.grow_work_ms = log.grow_ms;
   return t;
 }
 
