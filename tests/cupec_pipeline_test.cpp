@@ -89,7 +89,7 @@ size_t compare_schedules(const Input& in, int repeats) {
       expect_same(want, got, std::string(backend_name(b)) + " x 2, run " + std::to_string(rep));
     }
   prepare(got, in);
-  cupec::grow_and_expand(got, Exec{Backend::Tbb, 2}, /*only_publisher=*/true);
+  cupec::grow_and_expand(got, Exec{Backend::Tbb, 2}, nullptr, nullptr, /*only_publisher=*/true);
   expect_same(want, got, "publisher alone");
   return want.planes.size() - 1;
 }

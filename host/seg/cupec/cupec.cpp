@@ -63,55 +63,11 @@ void count_and_sum(const int32_t* __restrict seg, const float* __restrict xyz, s
   put_back();
 }
 
-}  // namespace
-
-Segmentation segment_cupec(const Exec& exec, const Scan& scan, const Mesh& mesh,
-                           const Normals& normals, const CupecParams& params) {
-  using clock = std::chrono::steady_clock;
-  Segmentation out;
-  auto t0 = clock::now();
-  CupecParams p = params;
-  if (p.sigma_p == 0.0 && p.noise_factor > 0 && p.sigma_p_min > 0) {
-    // The default: sigma_p from the scan's own noise (CupecParams::sigma_p).
-    p.sigma_p = std::clamp(p.noise_factor * estimate_noise(exec, scan, mesh, normals),
-                           p.sigma_p_min, std::max(p.sigma_p_min, p.sigma_p_max));
-    out.stage_ms.emplace_back("cupec noise", ms_since(t0));
-    t0 = clock::now();
-  }
-  // The State (~90 bytes per vertex of scratch) is kept per thread from call to call: on this
-  // machine fresh pages cost ~25 ms for a 181 x 361 scan, more than Algorithms 1-3 take.
-  static thread_local cupec::State cached;
-  cupec::State& s = cached;
-  cupec::init_state(s, exec, scan, mesh, normals, p);
-  out.stage_ms.emplace_back("cupec setup", ms_since(t0));
-
-  // Alg. 1 line 5, "randomly select a point": the seeds are taken in the order of a seeded
-  // random permutation of the usable vertices, skipping those already assigned — each pick is
-  // uniform among the points still in A.
-  t0 = clock::now();
-  std::vector<int32_t>& order = s.order;
-  cupec::seed_order(s.usable.data(), s.n, params.seed, order, s.draws);
-  out.stage_ms.emplace_back("cupec seed order", ms_since(t0));
-
-  // Alg. 1 lines 4-12, the growth of later segments overlapping the expansion of earlier ones
-  // on a second thread (grow_pipeline.hpp says why that is the serial loop's result).
-  const cupec::GrowExpandTimes times = cupec::grow_and_expand(s, exec);
-  double grow_ms = times.grow_ms, expand_ms = times.expand_ms;
-  if (params.expand && params.expand_passes > 1) {
-    auto te = clock::now();
-    cupec::expand_again(s);  // beyond the report: expand_segment.cpp says why
-    expand_ms += ms_since(te);
-  }
-  out.stage_ms.emplace_back("cupec grow (Alg. 1)", grow_ms);
-  out.stage_ms.emplace_back("cupec expand (Alg. 2-3)", expand_ms);
-  // The growth's own time, on whichever thread grew (above, "grow" is only the part of it the
-  // expansions did not hide); not a stage of its own: it overlaps the two above.
-  out.stage_ms.emplace_back("cupec Alg. 1 growth, overlapped", times.grow_work_ms);
-
+/// Line 9/13 (the segments, labels made dense, planes refitted), into `out`.
+void final_segments(cupec::State& s, const CupecParams& params, Segmentation& out) {
   // Line 9/13: the segments, with labels made dense over those of at least min_size points and
   // planes refitted by least squares to their final point sets (ExpandSegment moved points
   // between segments after their planes were fitted).
-  t0 = clock::now();
   const size_t ids = s.planes.size();
   std::vector<int32_t>& count = s.count;
   std::vector<int32_t>& dense = s.dense;
@@ -145,7 +101,72 @@ Segmentation segment_cupec(const Exec& exec, const Scan& scan, const Mesh& mesh,
                                         static_cast<size_t>(count[id]), t.m);
     out.planes[dense[id] - 1] = f.ok ? f.plane : s.planes[id];
   }
-  out.stage_ms.emplace_back("cupec fit", ms_since(t0));
+}
+
+/// What runs after Alg. 1's loop (grow_and_expand's `finish`): the second ExpandSegment pass
+/// and the final segments, with their times.
+struct Finish {
+  cupec::State* s;
+  const CupecParams* params;
+  Segmentation* out;
+  double expand_again_ms = 0, fit_ms = 0;
+  static void run(void* p) {
+    Finish& f = *static_cast<Finish*>(p);
+    auto t0 = std::chrono::steady_clock::now();
+    if (f.params->expand && f.params->expand_passes > 1) {
+      cupec::expand_again(*f.s);  // beyond the report: expand_segment.cpp says why
+      f.expand_again_ms = ms_since(t0);
+      t0 = std::chrono::steady_clock::now();
+    }
+    final_segments(*f.s, *f.params, *f.out);
+    f.fit_ms = ms_since(t0);
+  }
+};
+
+}  // namespace
+
+Segmentation segment_cupec(const Exec& exec, const Scan& scan, const Mesh& mesh,
+                           const Normals& normals, const CupecParams& params) {
+  using clock = std::chrono::steady_clock;
+  Segmentation out;
+  auto t0 = clock::now();
+  CupecParams p = params;
+  if (p.sigma_p == 0.0 && p.noise_factor > 0 && p.sigma_p_min > 0) {
+    // The default: sigma_p from the scan's own noise (CupecParams::sigma_p).
+    p.sigma_p = std::clamp(p.noise_factor * estimate_noise(exec, scan, mesh, normals),
+                           p.sigma_p_min, std::max(p.sigma_p_min, p.sigma_p_max));
+    out.stage_ms.emplace_back("cupec noise", ms_since(t0));
+    t0 = clock::now();
+  }
+  // The State (~90 bytes per vertex of scratch) is kept per thread from call to call: on this
+  // machine fresh pages cost ~25 ms for a 181 x 361 scan, more than Algorithms 1-3 take.
+  static thread_local cupec::State cached;
+  cupec::State& s = cached;
+  cupec::init_state(s, exec, scan, mesh, normals, p);
+  out.stage_ms.emplace_back("cupec setup", ms_since(t0));
+
+  // Alg. 1 line 5, "randomly select a point": the seeds are taken in the order of a seeded
+  // random permutation of the usable vertices, skipping those already assigned — each pick is
+  // uniform among the points still in A.
+  t0 = clock::now();
+  std::vector<int32_t>& order = s.order;
+  cupec::seed_order(s.usable.data(), s.n, params.seed, order, s.draws);
+  out.stage_ms.emplace_back("cupec seed order", ms_since(t0));
+
+  // Alg. 1 lines 4-12, the growth of later segments overlapping the expansion of earlier ones
+  // on a second thread (grow_pipeline.hpp says why that is the serial loop's result).
+  // Then the second ExpandSegment pass and the final segments (Finish), on the thread whose
+  // caches hold what they read.
+  Finish finish{&s, &params, &out};
+  const cupec::GrowExpandTimes times = cupec::grow_and_expand(s, exec, &Finish::run, &finish);
+  const double grow_ms = times.grow_ms, expand_ms = times.expand_ms + finish.expand_again_ms;
+  out.stage_ms.emplace_back("cupec grow (Alg. 1)", grow_ms);
+  out.stage_ms.emplace_back("cupec expand (Alg. 2-3)", expand_ms);
+  // The growth's own time, on whichever thread grew (above, "grow" is only the part of it the
+  // expansions did not hide); not a stage of its own: it overlaps the two above.
+  out.stage_ms.emplace_back("cupec Alg. 1 growth, overlapped", times.grow_work_ms);
+
+  out.stage_ms.emplace_back("cupec fit", finish.fit_ms);
   s.scratch_at_rest = true;  // every stage left its scratch at rest (state.hpp)
   return out;
 }

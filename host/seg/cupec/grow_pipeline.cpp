@@ -43,18 +43,23 @@ struct GrowLog {
   std::unique_ptr<Record[]> records;
   size_t record_capacity = 0;
   RawList members, frontier;  // every vertex is a member of at most one segment: n entries
-  // Growing side, guarded by grow_lock (whoever holds it grows the next segment).
-  SpinLock grow_lock;
+  // Growing side, guarded by grow_lock (whoever holds it grows the next segment). Each side's
+  // fields have cache lines of their own: the other side polls its flags, and a write to a
+  // line another core reads costs a transfer.
+  alignas(64) SpinLock grow_lock;
   size_t cursor = 0;  // next position in s.order to try as a seed (line 5)
   size_t members_used = 0, frontier_used = 0;
-  std::atomic<size_t> ready{0};  // records complete (release: their contents are visible)
+  double grow_ms = 0;  // block 0's growth time
+  alignas(64) std::atomic<size_t> ready{0};  // records complete (release: contents visible)
   std::atomic<bool> done{false};  // no seed left in A: `ready` is final
   std::atomic<bool> growing{false};  // block 0 has started: it grows every segment
-  double grow_ms = 0;  // block 0's growth time
   // Publishing side, guarded by publish_lock (whoever holds it publishes the next record).
-  SpinLock publish_lock;
-  std::atomic<size_t> published{0};
+  alignas(64) SpinLock publish_lock;
   double expand_ms = 0;
+  std::thread::id last_publisher;  // the thread that published the latest record
+  std::atomic<bool> finish_taken{false};
+  alignas(64) std::atomic<size_t> published{0};
+  char pad[64 - sizeof(std::atomic<size_t>)];
 
   void reset(size_t n, size_t seeds) {
     if (record_capacity < seeds) {
@@ -69,6 +74,8 @@ struct GrowLog {
     growing.store(false);
     published.store(0);
     expand_ms = grow_ms = 0;
+    last_publisher = std::thread::id();
+    finish_taken.store(false);
   }
   /// Every record published: the loop of lines 4-12 is over.
   bool finished() const {
@@ -95,13 +102,17 @@ inline void relax(unsigned& spins) {
 /// log.cursor) grows a segment, appended to the log. Sets log.done instead when A holds no seed.
 void grow_next(State& s, GrowLog& log) {
   const uint8_t* status = s.grow_status.data();
+  const int32_t* order = s.order.data();
   const size_t seeds = s.order.size();
-  while (log.cursor < seeds && status[s.order[log.cursor]] != State::kGrowFree) ++log.cursor;
-  if (log.cursor == seeds) {
+  size_t cursor = log.cursor;
+  while (cursor < seeds && status[order[cursor]] != State::kGrowFree) ++cursor;
+  if (cursor == seeds) {
+    log.cursor = cursor;
     log.done.store(true, std::memory_order_release);
     return;
   }
-  const GrownSegment g = grow_members(s, s.order[log.cursor++]);
+  log.cursor = cursor + 1;
+  const GrownSegment g = grow_members(s, order[cursor]);
   const size_t k = log.ready.load(std::memory_order_relaxed);
   Record& r = log.records[k];
   for (int j = 0; j < 3; ++j) r.plane[j] = g.plane.n[j];
@@ -139,6 +150,7 @@ void publish_next(State& s, GrowLog& log) {
     expand_segment(s, id, s.list_f);  // line 8
     log.expand_ms += ms(clock_type::now() - t0).count();
   }
+  log.last_publisher = std::this_thread::get_id();
   log.published.store(k + 1, std::memory_order_release);
 }
 
@@ -191,7 +203,8 @@ void publish_as_grown(State& s, GrowLog& log) {
 
 }  // namespace
 
-GrowExpandTimes grow_and_expand(State& s, const Exec& exec, bool only_publisher) {
+GrowExpandTimes grow_and_expand(State& s, const Exec& exec, void (*finish)(void*), void* finish_ctx,
+                                bool only_publisher) {
   GrowExpandTimes t;
   const auto t0 = clock_type::now();
   if (!only_publisher && (exec.backend == Backend::Serial || thread_count(exec) < 2)) {
@@ -215,6 +228,7 @@ GrowExpandTimes grow_and_expand(State& s, const Exec& exec, bool only_publisher)
     }
     t.grow_ms += ms(clock_type::now() - tick).count();
     t.grow_work_ms = t.grow_ms;
+    if (finish) finish(finish_ctx);
     return t;
   }
   static thread_local GrowLog log;
@@ -223,25 +237,38 @@ GrowExpandTimes grow_and_expand(State& s, const Exec& exec, bool only_publisher)
     State* s;
     GrowLog* log;
     bool only_publisher;
-    clock_type::time_point t0;
-  } ctx{&s, &log, only_publisher, t0};
+    clock_type::time_point t0, finish_start;
+    void (*finish)(void*);
+    void* finish_ctx;
+  } ctx{&s, &log, only_publisher, t0, t0, finish, finish_ctx};
   // Block 0 (the calling thread, under TBB) grows; block 1 publishes on the second thread
   // from when that is free; whatever it has not published when the growth ends, block 0 does.
+  // `finish` runs on the thread that published the last record: its caches hold the labels
+  // and ExpandSegment's state, which the stages after this one read (the other one waits).
   detail::run_blocks(exec, only_publisher ? 1 : 2, [](void* p, int block) {
     Ctx& c = *static_cast<Ctx*>(p);
+    GrowLog& log = *c.log;
     if (block == 0 && !c.only_publisher) {
-      grow_then_publish(*c.s, *c.log);
-      return;
+      grow_then_publish(*c.s, log);
+    } else {
+      // A second thread that starts late had no free core: it would likely lose it again in
+      // the middle of an expansion, which block 0 then waits for. It leaves the records to
+      // block 0.
+      if (log.growing.load(std::memory_order_relaxed) && ms(clock_type::now() - c.t0).count() > kLateStartMs)
+        return;
+      publish_as_grown(*c.s, log);
     }
-    // A second thread that starts late had no free core: it would likely lose it again in
-    // the middle of an expansion, which block 0 then waits for. Leave the records to block 0.
-    if (c.log->growing.load(std::memory_order_relaxed) && ms(clock_type::now() - c.t0).count() > kLateStartMs)
-      return;
-    publish_as_grown(*c.s, *c.log);
+    // Both blocks see every record published (finished()); one finishes: the last publisher,
+    // or block 0 when there was no record (block 1 alone with only_publisher).
+    const bool none = log.last_publisher == std::thread::id();
+    const bool mine = none ? (block == 0 || c.only_publisher) : log.last_publisher == std::this_thread::get_id();
+    if (mine && !log.finish_taken.exchange(true)) {  // both blocks may run on one thread
+      c.finish_start = clock_type::now();
+      if (c.finish) c.finish(c.finish_ctx);
+    }
   }, &ctx);
-  const double wall = ms(clock_type::now() - t0).count();
   t.expand_ms = log.expand_ms;
-  t.grow_ms = wall - log.expand_ms;
+  t.grow_ms = ms(ctx.finish_start - t0).count() - log.expand_ms;
   t.grow_work_ms = log.grow_ms;
   return t;
 }

@@ -27,8 +27,12 @@ struct GrowExpandTimes {
 /// at least params.expand_min_size points, ExpandSegment. On exec with 2 or more CPU threads
 /// the growth runs ahead on a second thread (detail::run_blocks with two blocks); serially it
 /// is the plain loop. The result is the same bits either way (the header says why).
-/// `only_publisher` (for tests): no growing thread; the publishing side grows each segment
-/// itself when it needs it (the path it takes while the growing thread has not started).
-GrowExpandTimes grow_and_expand(State& s, const Exec& exec, bool only_publisher = false);
+/// Then `finish(finish_ctx)` (when not null) runs once, after the loop, on the thread that ran
+/// the last ExpandSegment (the stages after Alg. 1 find its data in that core's caches), while
+/// the other thread waits; grow_and_expand returns when it is done. Its time is not in the
+/// returned times. `only_publisher` (for tests): no growing thread; the publishing side grows
+/// each segment itself when it needs it (its path while the growing thread has not started).
+GrowExpandTimes grow_and_expand(State& s, const Exec& exec, void (*finish)(void*) = nullptr,
+                                void* finish_ctx = nullptr, bool only_publisher = false);
 
 }  // namespace dualmap::cupec
