@@ -49,15 +49,13 @@ struct GrowLog {
   alignas(64) SpinLock grow_lock;
   size_t cursor = 0;  // next position in s.order to try as a seed (line 5)
   size_t members_used = 0, frontier_used = 0;
-  double grow_ms = 0;  // block 0's growth time
+  double grow_ms = 0;  // block 1's growth time
   alignas(64) std::atomic<size_t> ready{0};  // records complete (release: contents visible)
   std::atomic<bool> done{false};  // no seed left in A: `ready` is final
-  std::atomic<bool> growing{false};  // block 0 has started: it grows every segment
-  // Publishing side, guarded by publish_lock (whoever holds it publishes the next record).
+  std::atomic<bool> growing{false};  // block 1 has started: it grows every segment from now on
+  // Publishing side (block 0), guarded by publish_lock.
   alignas(64) SpinLock publish_lock;
   double expand_ms = 0;
-  std::thread::id last_publisher;  // the thread that published the latest record
-  std::atomic<bool> finish_taken{false};
   alignas(64) std::atomic<size_t> published{0};
   char pad[64 - sizeof(std::atomic<size_t>)];
 
@@ -74,8 +72,6 @@ struct GrowLog {
     growing.store(false);
     published.store(0);
     expand_ms = grow_ms = 0;
-    last_publisher = std::thread::id();
-    finish_taken.store(false);
   }
   /// Every record published: the loop of lines 4-12 is over.
   bool finished() const {
@@ -150,7 +146,6 @@ void publish_next(State& s, GrowLog& log) {
     expand_segment(s, id, s.list_f);  // line 8
     log.expand_ms += ms(clock_type::now() - t0).count();
   }
-  log.last_publisher = std::this_thread::get_id();
   log.published.store(k + 1, std::memory_order_release);
 }
 
@@ -165,14 +160,14 @@ bool try_publish(State& s, GrowLog& log) {
   return any;
 }
 
-/// Block 0: grows every segment, then publishes whatever block 1 has not (so the loop ends
-/// even when no second thread ever runs block 1 alongside).
-void grow_then_publish(State& s, GrowLog& log) {
+/// Block 1: grows segment after segment until A has no seed left (from the segment the
+/// publishing side has not grown itself meanwhile).
+void grow_all(State& s, GrowLog& log) {
   log.growing.store(true, std::memory_order_relaxed);
   const auto t0 = clock_type::now();
   unsigned spins = 0;
   while (!log.done.load(std::memory_order_acquire)) {
-    if (!log.grow_lock.try_lock()) {  // block 1 grows the segment it waits for
+    if (!log.grow_lock.try_lock()) {  // block 0 grows the segment it waits for
       relax(spins);
       continue;
     }
@@ -180,13 +175,11 @@ void grow_then_publish(State& s, GrowLog& log) {
     log.grow_lock.unlock();
   }
   log.grow_ms = ms(clock_type::now() - t0).count();
-  while (!log.finished())
-    if (!try_publish(s, log)) relax(spins);
 }
 
-/// Block 1: publishes records as they come. When none is waiting and block 0 has not started
-/// (with one thread it may run after this block), it grows the next segment itself, so it
-/// never waits for a block that is not running.
+/// Block 0: publishes records as they come. When none is waiting and block 1 has not started
+/// (it may never run alongside, or run after this block), it grows the next segment itself,
+/// so it never waits for a block that is not running.
 void publish_as_grown(State& s, GrowLog& log) {
   unsigned spins = 0;
   while (!log.finished()) {
@@ -236,36 +229,26 @@ GrowExpandTimes grow_and_expand(State& s, const Exec& exec, void (*finish)(void*
   struct Ctx {
     State* s;
     GrowLog* log;
-    bool only_publisher;
+    bool only_publisher;  // unused by the blocks: run_blocks gets one block then
     clock_type::time_point t0, finish_start;
     void (*finish)(void*);
     void* finish_ctx;
   } ctx{&s, &log, only_publisher, t0, t0, finish, finish_ctx};
-  // Block 0 (the calling thread, under TBB) grows; block 1 publishes on the second thread
-  // from when that is free; whatever it has not published when the growth ends, block 0 does.
-  // `finish` runs on the thread that published the last record: its caches hold the labels
-  // and ExpandSegment's state, which the stages after this one read (the other one waits).
+  // Block 0 (the calling thread, under TBB) publishes and expands, then runs `finish`: the
+  // labels and ExpandSegment's state stay in its caches, as in the plain loop. Block 1 grows
+  // on the second thread from when that is free; until then block 0 grows what it needs.
   detail::run_blocks(exec, only_publisher ? 1 : 2, [](void* p, int block) {
     Ctx& c = *static_cast<Ctx*>(p);
     GrowLog& log = *c.log;
-    if (block == 0 && !c.only_publisher) {
-      grow_then_publish(*c.s, log);
-    } else {
+    if (block == 1) {
       // A second thread that starts late had no free core: it would likely lose it again in
-      // the middle of an expansion, which block 0 then waits for. It leaves the records to
-      // block 0.
-      if (log.growing.load(std::memory_order_relaxed) && ms(clock_type::now() - c.t0).count() > kLateStartMs)
-        return;
-      publish_as_grown(*c.s, log);
+      // the middle of a segment, which block 0 then waits for. It leaves the growth to block 0.
+      if (ms(clock_type::now() - c.t0).count() <= kLateStartMs) grow_all(*c.s, log);
+      return;
     }
-    // Both blocks see every record published (finished()); one finishes: the last publisher,
-    // or block 0 when there was no record (block 1 alone with only_publisher).
-    const bool none = log.last_publisher == std::thread::id();
-    const bool mine = none ? (block == 0 || c.only_publisher) : log.last_publisher == std::this_thread::get_id();
-    if (mine && !log.finish_taken.exchange(true)) {  // both blocks may run on one thread
-      c.finish_start = clock_type::now();
-      if (c.finish) c.finish(c.finish_ctx);
-    }
+    publish_as_grown(*c.s, log);
+    c.finish_start = clock_type::now();
+    if (c.finish) c.finish(c.finish_ctx);
   }, &ctx);
   t.expand_ms = log.expand_ms;
   t.grow_ms = ms(ctx.finish_start - t0).count() - log.expand_ms;

@@ -19,18 +19,18 @@ namespace dualmap::cupec {
 struct GrowExpandTimes {
   double grow_ms = 0;    ///< wall time of the loop not spent in ExpandSegment
   double expand_ms = 0;  ///< time spent in ExpandSegment (the publishing thread)
-  double grow_work_ms = 0;  ///< time spent growing, on whichever thread grew
+  double grow_work_ms = 0;  ///< the second thread's growth time (0 when it did not grow)
 };
 
 /// Alg. 1 lines 4-12 over the seeds s.order (segment_cupec's seed order): every free seed
 /// grows a segment (grow_members), which gets the next id and, when params.expand and it has
 /// at least params.expand_min_size points, ExpandSegment. On exec with 2 or more CPU threads
-/// the growth runs ahead on a second thread (detail::run_blocks with two blocks); serially it
-/// is the plain loop. The result is the same bits either way (the header says why).
+/// the growth runs ahead on a second thread (detail::run_blocks with two blocks) while the
+/// calling one labels and expands; serially it is the plain loop. The result is the same bits
+/// either way (the header says why).
 /// Then `finish(finish_ctx)` (when not null) runs once, after the loop, on the thread that ran
-/// the last ExpandSegment (the stages after Alg. 1 find its data in that core's caches), while
-/// the other thread waits; grow_and_expand returns when it is done. Its time is not in the
-/// returned times. `only_publisher` (for tests): no growing thread; the publishing side grows
+/// the ExpandSegments (the stages after Alg. 1 find their data in that core's caches); its
+/// time is not in the returned times. `only_publisher` (for tests): no growing thread; the publishing side grows
 /// each segment itself when it needs it (its path while the growing thread has not started).
 GrowExpandTimes grow_and_expand(State& s, const Exec& exec, void (*finish)(void*) = nullptr,
                                 void* finish_ctx = nullptr, bool only_publisher = false);
