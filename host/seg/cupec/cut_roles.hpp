@@ -23,8 +23,10 @@ struct CutRoles {
     return s.seg[v] == fp ? kF2 : kOther;
   }
   bool compute_side(int v) const { return s.distance(sep, v) >= 0.0; }
-  /// The role of v: from s.role_cache where cut_component filled it (the same value, read in
-  /// one load), else computed.
+  /// The role of v: from s.role_cache where filled (the same value, read in one load), else
+  /// computed. (cut_component and its min-cut now read roles from their local index,
+  /// local_index.hpp, so s.role_cache stays at rest; min_cut_component and the parallel case
+  /// compute.)
   CutRole role(int v) const {
     const uint8_t c = s.role_cache[v];
     return c != State::kNoCachedRole ? static_cast<CutRole>(c & 3) : compute_role(v);

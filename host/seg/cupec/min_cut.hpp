@@ -22,4 +22,8 @@ namespace dualmap::cupec {
 int min_cut_component(State& s, int32_t f, int32_t fp, int32_t ci, const std::vector<int32_t>& gi,
                       const Plane& sep, std::vector<int32_t>& moved);
 
+/// min_cut_component on the local index s.cut_local of the component (build_cut_index with the
+/// same f, fp, ci, gi and sep): the same flow, the same vertices moved in the same order.
+int min_cut_indexed(State& s, int32_t f, std::vector<int32_t>& moved);
+
 }  // namespace dualmap::cupec

@@ -12,6 +12,7 @@
 
 #include "host/core/plane.hpp"
 #include "host/seg/cupec/cupec.hpp"
+#include "host/seg/cupec/local_index.hpp"
 
 namespace dualmap::cupec {
 
@@ -259,6 +260,8 @@ struct State {
   /// around G_i; kNoCachedRegion otherwise (at rest).
   std::vector<uint8_t> region_cache;
   static constexpr uint8_t kNoCachedRegion = 0xFF;
+  /// cut_component's local index of the component being cut (local_index.hpp).
+  CutIndex cut_local;
 
   Eigen::Vector3d point(int v) const {
     return {xyz[3 * v], xyz[3 * v + 1], xyz[3 * v + 2]};
