@@ -197,8 +197,23 @@ void run_pca_row_block(const PcaRowArgs& a, int r0, int r1) {
     fast_words[0] = 0;
     fast_words[words - 1] = 0;
     // The other columns, found by their clear fast bits (a fully connected column needs no
-    // reach words: the lane loop reads its fast bit).
-    for (int i = 1; i + 1 < words; ++i) {
+    // reach words: the lane loop reads its fast bit): 8 at a time in AVX-512 lanes where the
+    // CPU has them, else one by one.
+    PcaReachRow reach_row;
+    reach_row.bits = sc.bits.data();
+    reach_row.row_bits = row_bits;
+    reach_row.words = words;
+    reach_row.lrow = lrow;
+    reach_row.window = w;
+    reach_row.cols = cols;
+    reach_row.fast = fast_words;
+    reach_row.x = X + lrow * stride + kPad;
+    reach_row.y = Y + lrow * stride + kPad;
+    reach_row.z = Z + lrow * stride + kPad;
+    reach_row.reach = reach;
+    reach_row.rstride = rstride;
+    const bool reach_done = run_pca_reach_row_avx512(reach_row);
+    for (int i = 1; i + 1 < words && !reach_done; ++i) {
       const int c0 = 64 * (i - 1);
       uint64_t other = ~fast_words[i];
       if (cols - c0 < 64) other &= (uint64_t(1) << (cols - c0)) - 1u;

@@ -1,7 +1,8 @@
 // The CPU row loop of the PCA normals (kernels/normals_pca_rows.cpp: window moments in 16 or 4
-// lanes) against the per-element reference gpu::normal_at, bit for
-// bit, on the hard scans, a large noisy box and meshes with random (also one-way) edges, for
-// every window and back-end.
+// lanes; the reach words of windows that are not fully connected 8 at a time in AVX-512 lanes
+// for windows up to 7, else one by one) against the per-element reference gpu::normal_at, bit
+// for bit, on the hard scans, a large noisy box and meshes with random (also one-way) edges, for
+// every window and back-end, with the AVX-512 paths (where the CPU has them) and without.
 #include <gtest/gtest.h>
 
 #include <cstring>
