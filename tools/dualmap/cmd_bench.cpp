@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "host/batch/malloc_tuning.hpp"
 #include "host/bench/run_bench.hpp"
 #include "host/core/error.hpp"
 #include "tools/dualmap/commands.hpp"
@@ -33,6 +34,10 @@ void run_bench_command(const BenchArgs& a) {
   if (!a.perturb.empty()) config.perturb = parse_backend(a.perturb);
   config.progress = stderr;
 
+  // The allocator settings `dualmap batch` runs with (host/batch/malloc_tuning.hpp): a stage's
+  // fresh outputs reuse the previous call's freed pages instead of faulting in new ones, as in
+  // a pipeline processing scan after scan (docs/bench.md, "Timing").
+  batch::keep_freed_memory_for_reuse();
   const bench::BenchReport rep = bench::run_bench(config);
   std::printf("dualmap bench: %d threads, %d repetitions (median), load %s\n", rep.threads,
               rep.repetitions, rep.load.c_str());
