@@ -85,12 +85,15 @@ size_t compare_schedules(const Input& in, int repeats) {
   for (int rep = 0; rep < repeats; ++rep)
     for (Backend b : {Backend::Tbb, Backend::OpenMP, Backend::Serial}) {
       prepare(got, in);
-      cupec::grow_and_expand(got, Exec{b, 2});
+      cupec::grow_and_expand(got, Exec{b, 2}, nullptr, nullptr, cupec::GrowSchedule::kTwoThreads);
       expect_same(want, got, std::string(backend_name(b)) + " x 2, run " + std::to_string(rep));
     }
   prepare(got, in);
-  cupec::grow_and_expand(got, Exec{Backend::Tbb, 2}, nullptr, nullptr, /*only_publisher=*/true);
+  cupec::grow_and_expand(got, Exec{Backend::Tbb, 2}, nullptr, nullptr, cupec::GrowSchedule::kPublisherOnly);
   expect_same(want, got, "publisher alone");
+  prepare(got, in);
+  cupec::grow_and_expand(got, Exec{Backend::Tbb, 2});  // the default schedule for this size
+  expect_same(want, got, "default schedule");
   return want.planes.size() - 1;
 }
 

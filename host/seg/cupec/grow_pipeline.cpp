@@ -80,7 +80,14 @@ struct GrowLog {
   }
 };
 
-/// Block 1 publishes nothing when it starts this late (milliseconds after the loop began).
+/// Scans below this many grid points run the plain loop. Growth on the second core runs ~1.5x
+/// slower than on the calling one, whose caches hold the points, normals and adjacency from the
+/// setup (docs/cupec.md, session 9): that pays only where ExpandSegment's first pass is long
+/// enough to hide it, as on the 480 x 640 table_scene_mug (307 k points), not on the 181 x 361
+/// office scan (65 k), where the growth is the longer of the two.
+constexpr size_t kPipelineMinPoints = 150000;
+
+/// Block 1 grows nothing when it starts this late (milliseconds after the loop began).
 constexpr double kLateStartMs = 0.2;
 
 /// A short pause in a wait loop; after a while it lets another thread have the core.
@@ -197,10 +204,12 @@ void publish_as_grown(State& s, GrowLog& log) {
 }  // namespace
 
 GrowExpandTimes grow_and_expand(State& s, const Exec& exec, void (*finish)(void*), void* finish_ctx,
-                                bool only_publisher) {
+                                GrowSchedule schedule) {
+  const bool only_publisher = schedule == GrowSchedule::kPublisherOnly;
   GrowExpandTimes t;
   const auto t0 = clock_type::now();
-  if (!only_publisher && (exec.backend == Backend::Serial || thread_count(exec) < 2)) {
+  const bool small = schedule == GrowSchedule::kAuto && s.n < kPipelineMinPoints;
+  if (!only_publisher && (exec.backend == Backend::Serial || thread_count(exec) < 2 || small)) {
     // The plain loop: one clock reading after each grow and each expand, the time between
     // readings to the stage that ends there (the loop's own work is in the grow time).
     const uint8_t* in_segment = s.grow_status.data();  // s.seg != 0 as a byte

@@ -24,15 +24,20 @@ struct GrowExpandTimes {
 
 /// Alg. 1 lines 4-12 over the seeds s.order (segment_cupec's seed order): every free seed
 /// grows a segment (grow_members), which gets the next id and, when params.expand and it has
-/// at least params.expand_min_size points, ExpandSegment. On exec with 2 or more CPU threads
-/// the growth runs ahead on a second thread (detail::run_blocks with two blocks) while the
+/// at least params.expand_min_size points, ExpandSegment. On exec with 2 or more CPU threads,
+/// for scans of at least 150 000 grid points (grow_pipeline.cpp says why), the growth runs
+/// ahead on a second thread (detail::run_blocks with two blocks) while the
 /// calling one labels and expands; serially it is the plain loop. The result is the same bits
 /// either way (the header says why).
+/// How grow_and_expand runs on an exec with 2 or more CPU threads. kAuto: as above; for tests,
+/// kTwoThreads: the two blocks whatever the scan's size; kPublisherOnly: no growing thread, the
+/// calling one grows each segment when it needs it (its path while block 1 has not started).
+enum class GrowSchedule { kAuto, kTwoThreads, kPublisherOnly };
+
 /// Then `finish(finish_ctx)` (when not null) runs once, after the loop, on the thread that ran
 /// the ExpandSegments (the stages after Alg. 1 find their data in that core's caches); its
-/// time is not in the returned times. `only_publisher` (for tests): no growing thread; the publishing side grows
-/// each segment itself when it needs it (its path while the growing thread has not started).
+/// time is not in the returned times.
 GrowExpandTimes grow_and_expand(State& s, const Exec& exec, void (*finish)(void*) = nullptr,
-                                void* finish_ctx = nullptr, bool only_publisher = false);
+                                void* finish_ctx = nullptr, GrowSchedule schedule = GrowSchedule::kAuto);
 
 }  // namespace dualmap::cupec
