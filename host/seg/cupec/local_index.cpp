@@ -1,6 +1,5 @@
 #include "host/seg/cupec/local_index.hpp"
 
-#include <climits>
 
 #include "host/seg/cupec/cut_roles.hpp"
 #include "host/seg/cupec/state.hpp"
@@ -115,10 +114,7 @@ void build_cut_index(State& s, int32_t f, int32_t fp, int32_t ci, const std::vec
     }
   }
   x.he_seen.assign(static_cast<size_t>(m), 0);
-  x.cut.assign(static_cast<size_t>(m), 0);
   x.visited.assign(static_cast<size_t>(m), 0);
-  x.tri_dist.assign(2 * static_cast<size_t>(m), INT_MAX);
-  x.tri_parent.assign(2 * static_cast<size_t>(m), -1);
 }
 
 void release_cut_index(State& s) {

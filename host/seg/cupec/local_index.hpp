@@ -43,7 +43,8 @@ struct CutIndex {
   std::vector<uint8_t> bounds;                   ///< kFirstRow | ... of the vertex's cell
   std::vector<int32_t> gi;                       ///< local ids of G_i, in the caller's order
   int32_t touched_end = 0;                       ///< G_i and its mesh neighbours: [0, touched_end)
-  /// Scratch of the cut running on this index (local ids), sized by build_cut_index.
+  /// Scratch of the cut running on this index (local ids): he_seen and visited sized and
+  /// zeroed by build_cut_index, cut, tri_dist and tri_parent by the wave (wave_cut.cpp).
   std::vector<uint8_t> he_seen, cut, visited;
   std::vector<int32_t> tri_dist, tri_parent, queue;
   std::vector<int32_t> sources, level, arc, path;  ///< min_cut_indexed's

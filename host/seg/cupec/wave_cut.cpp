@@ -194,6 +194,9 @@ CutKind cut_component(State& s, int32_t f, int32_t fp, int32_t ci, const std::ve
     kind = CutKind::Wave;
     std::vector<int32_t>& dist = x.tri_dist;      // per local triangle, INT_MAX: unreached
     std::vector<int32_t>& parent = x.tri_parent;  // triangle reached from, -1 - he: entered
+    dist.assign(2 * static_cast<size_t>(x.size()), INT_MAX);
+    parent.resize(2 * static_cast<size_t>(x.size()));  // read only where dist is set
+    x.cut.assign(static_cast<size_t>(x.size()), 0);
     std::vector<int32_t>& cur = s.bucket_now;     // triangles at distance d
     std::vector<int32_t>& nxt = s.bucket_next;    // triangles at distance d + 1
     cur.clear();
