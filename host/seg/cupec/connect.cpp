@@ -1,4 +1,5 @@
 #include "host/seg/cupec/connect.hpp"
+#include "host/seg/cupec/neighbours.hpp"
 
 #include <algorithm>
 #include <bit>
@@ -75,7 +76,7 @@ int link_components(State& s, const std::vector<int32_t>& seeds,
     const int v = q[head];
     int32_t cv = -1, dv = 0;
     reach.get(v, cv, dv);
-    s.for_each_neighbour(v, [&](int u, int k) {
+    for_each_neighbour_of(s, v, [&](int u, int k) {
       int32_t cu, du;
       if (reach.get(u, cu, du)) {
         if (cu != cv && v < u) s.links.push_back({dv + 1 + du, v, u});
@@ -115,7 +116,7 @@ int connect_components(State& s, int32_t fp, const std::vector<int32_t>& g, bool
     seeds.clear();
     s.comp.clear();  // comp: vertex -> index of the seed whose wave reached it first
     for (int32_t v : g)
-      s.for_each_neighbour(v, [&](int u, int) {
+      for_each_neighbour_of(s, v, [&](int u, int) {
         if (in_f2(u) && !s.comp.has(u)) {
           s.comp.set(u, static_cast<int32_t>(seeds.size()));
           seeds.push_back(u);
@@ -147,7 +148,7 @@ int connect_components(State& s, int32_t fp, const std::vector<int32_t>& g, bool
     const int v = q[head];
     const int32_t label_v = s.comp.get(v, 0);
     int32_t rv = find_root(uf, label_v);
-    s.for_each_neighbour(v, [&](int u, int) {
+    for_each_neighbour_of(s, v, [&](int u, int) {
       // A labelled vertex is a seed or was queued: in F'' (the F'' test only for the others).
       const int32_t label_u = s.comp.get(u, -1);
       if (label_u < 0) {

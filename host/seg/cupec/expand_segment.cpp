@@ -1,6 +1,7 @@
 #include "host/seg/cupec/expand_segment.hpp"
 
 #include "host/seg/cupec/connect.hpp"
+#include "host/seg/cupec/neighbours.hpp"
 #include "host/seg/cupec/wave_cut.hpp"
 
 namespace dualmap::cupec {
@@ -53,7 +54,7 @@ ExpandStats expand_segment(State& s, int32_t f, const std::vector<int32_t>& fron
     g.clear();
     for (int32_t at = s.link_head.get(fp, -1); at >= 0; at = s.link_next[at]) {
       const int32_t v = s.link_v[at];
-      s.for_each_neighbour(v, [&](int u, int) {
+      for_each_neighbour_of(s, v, [&](int u, int) {
         if (s.seg[u] == fp && !s.in_g.contains(u) && s.criterion2(pf, u))
           s.in_g.insert(u), g.push_back(u);
       });
@@ -96,7 +97,7 @@ ExpandStats expand_segment(State& s, int32_t f, const std::vector<int32_t>& fron
         if (++depth == depth_limit + 1) near_end = h;
       }
       bool touches_f2 = false;
-      s.for_each_neighbour(g[h], [&](int u, int) {
+      for_each_neighbour_of(s, g[h], [&](int u, int) {
         if (s.seg[u] != fp || s.in_g.contains(u)) return;
         if (s.failed2.contains(u)) {
           touches_f2 = true;  // failed (2) before
@@ -153,7 +154,7 @@ ExpandStats expand_segment(State& s, int32_t f, const std::vector<int32_t>& fron
       comp_verts.push_back(v0);
       unsigned flags = 0;
       for (size_t h = start.back(); h < comp_verts.size(); ++h)
-        s.for_each_neighbour(comp_verts[h], [&](int u, int) {
+        for_each_neighbour_of(s, comp_verts[h], [&](int u, int) {
           if (s.in_g.contains(u)) {
             if (!s.comp.has(u)) s.comp.set(u, ci), comp_verts.push_back(u);
             return;
