@@ -97,8 +97,12 @@ ExpandStats expand_segment(State& s, int32_t f, const std::vector<int32_t>& fron
         if (++depth == depth_limit + 1) near_end = h;
       }
       bool touches_f2 = false;
-      for_each_neighbour_of(s, g[h], [&](int u, int) {
-        if (s.seg[u] != fp || s.in_g.contains(u)) return;
+      const int v = g[h];
+      // The neighbours in F' and not in G, found without a branch per neighbour.
+      const unsigned in_f1 = neighbour_mask(s, v, [&](int u) {
+        return (s.seg[u] == fp) & !s.in_g.contains(u);
+      });
+      for_each_in_mask(s, v, in_f1, [&](int u, int) {
         if (s.failed2.contains(u)) {
           touches_f2 = true;  // failed (2) before
         } else if (s.criterion2(pf, u)) {
@@ -153,15 +157,18 @@ ExpandStats expand_segment(State& s, int32_t f, const std::vector<int32_t>& fron
       s.comp.set(v0, ci);
       comp_verts.push_back(v0);
       unsigned flags = 0;
-      for (size_t h = start.back(); h < comp_verts.size(); ++h)
-        for_each_neighbour_of(s, comp_verts[h], [&](int u, int) {
-          if (s.in_g.contains(u)) {
-            if (!s.comp.has(u)) s.comp.set(u, ci), comp_verts.push_back(u);
-            return;
-          }
+      for (size_t h = start.back(); h < comp_verts.size(); ++h) {
+        // Without a branch per neighbour: the neighbours in G not yet in a component, and the
+        // segments of those outside G.
+        const int v = comp_verts[h];
+        const unsigned fresh = neighbour_mask(s, v, [&](int u) {
           const int32_t su = s.seg[u];
-          flags |= (su == f ? 1u : 0u) | (su == fp ? 2u : 0u);
+          const bool in_g = s.in_g.contains(u);
+          flags |= ((su == f ? 1u : 0u) | (su == fp ? 2u : 0u)) & (in_g ? 0u : 3u);
+          return in_g & !s.comp.has(u);
         });
+        for_each_in_mask(s, v, fresh, [&](int u, int) { s.comp.set(u, ci), comp_verts.push_back(u); });
+      }
       next_to.push_back(static_cast<uint8_t>(flags));
     }
     start.push_back(static_cast<int32_t>(comp_verts.size()));

@@ -286,27 +286,44 @@ CutKind cut_component(State& s, int32_t f, int32_t fp, int32_t ci, const std::ve
   // (an edge of G_i outside H could bypass the cut) that are not cut. When the wave found no
   // path (the segments are not joined through H) the cut is the set of edges the separation
   // plane crosses (all of cost 0). Every mesh neighbour of a G_i vertex is in the index.
-  auto blocked = [&](int32_t v, int k) {
-    if (kind == CutKind::Wave) return (x.cut[v] >> k & 1) != 0;
-    return cost(v, x.grid[v][k]) == 0;
+  // Per local vertex v, as masks over the directions k (no branch per neighbour: these tests
+  // go either way at random): `open`, the mesh edges (v, k) of H (wedge k or k - 1 in H) not
+  // cut (Wave: not marked; otherwise the separation plane does not separate the ends), and
+  // the local neighbours whose role is `r` (a kNone neighbour reads kOutsideCode, role kOther).
+  const bool wave = kind == CutKind::Wave;
+  auto open_edges = [&](int32_t v) -> unsigned {
+    const unsigned reg = x.region[v];
+    const unsigned open = x.mesh[v] & (reg | reg << 1 | reg >> 5) & 63u;
+    if (wave) return open & ~static_cast<unsigned>(x.cut[v]);
+    const unsigned cv = x.code[v];
+    unsigned same_side = 0;
+#pragma GCC unroll 6
+    for (int k = 0; k < 6; ++k)
+      same_side |= static_cast<unsigned>(((x.code_of(x.grid[v][k]) ^ cv) & 4u) == 0) << k;
+    return open & same_side;
   };
-  auto h_edge = [&](int32_t v, int k) { return region_wedge(v, k) || region_wedge(v, k - 1); };
+  auto with_role = [&](int32_t v, unsigned r) {
+    unsigned mask = 0;
+#pragma GCC unroll 6
+    for (int k = 0; k < 6; ++k)
+      mask |= static_cast<unsigned>((x.code_of(x.grid[v][k]) & 3u) == r) << k;
+    return mask;
+  };
   std::vector<int32_t>& lq = x.queue;
   lq.clear();
-  for (int32_t v : x.gi) {
-    bool reach = false;
-    for (unsigned m = x.mesh[v]; m != 0; m &= m - 1) {
-      const int k = __builtin_ctz(m);
-      reach |= role(x.grid[v][k]) == kF && !blocked(v, k) && h_edge(v, k);
-    }
-    if (reach) x.visited[v] = 1, lq.push_back(v);
-  }
+  for (int32_t v : x.gi)
+    if (open_edges(v) & with_role(v, kF)) x.visited[v] = 1, lq.push_back(v);
   for (size_t h = 0; h < lq.size(); ++h) {
     const int32_t v = lq[h];
-    for (unsigned m = x.mesh[v]; m != 0; m &= m - 1) {
-      const int k = __builtin_ctz(m);
-      const int32_t u = x.grid[v][k];
-      if (x.visited[u] || role(u) != kGi || blocked(v, k) || !h_edge(v, k)) continue;
+    // Unvisited G_i neighbours (a kNone neighbour reads v itself: visited).
+    unsigned fresh = 0;
+#pragma GCC unroll 6
+    for (int k = 0; k < 6; ++k) {
+      const int32_t u = x.grid[v][k], w = u < 0 ? v : u;
+      fresh |= static_cast<unsigned>(((x.code[w] & 3u) == kGi) & (x.visited[w] == 0)) << k;
+    }
+    for (unsigned m = fresh & open_edges(v); m != 0; m &= m - 1) {
+      const int32_t u = x.grid[v][__builtin_ctz(m)];
       x.visited[u] = 1;
       lq.push_back(u);
     }
@@ -317,10 +334,7 @@ CutKind cut_component(State& s, int32_t f, int32_t fp, int32_t ci, const std::ve
   // optimum is taken from the min-cut form instead.
   bool leaks = false;
   for (size_t h = 0; h < lq.size() && !leaks; ++h)
-    for (unsigned m = x.mesh[lq[h]]; m != 0; m &= m - 1) {
-      const int k = __builtin_ctz(m);
-      leaks |= role(x.grid[lq[h]][k]) == kF2 && !blocked(lq[h], k) && h_edge(lq[h], k);
-    }
+    leaks = (open_edges(lq[h]) & with_role(lq[h], kF2)) != 0;
   if (leaks) {
     min_cut_indexed(s, f, moved);
     return CutKind::MinCut;
