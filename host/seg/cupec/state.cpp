@@ -191,7 +191,6 @@ void init_state(State& s, const Exec& exec, const Scan& scan, const Mesh& mesh,
   s.parent.resize(s.n);
   s.reach.resize(s.n);
   s.reach_packed.resize(s.n);
-  s.tri_reach.resize(2 * s.n);
   // Wedge k of (r, c) is the triangle upper(r,c), lower(r,c), upper(r,c-1), lower(r-1,c-1),
   // upper(r-1,c-1), lower(r-1,c) for k = 0..5 (wave_cut.cpp); its cell must lie inside the
   // grid (rows - 1 x cols - 1 cells).
@@ -236,14 +235,11 @@ void init_state(State& s, const Exec& exec, const Scan& scan, const Mesh& mesh,
       out[cols - 1] = checked(r, cols - 1);
     }
   });
-  // Scratch every stage returns to its rest state (all 0 or empty, role_cache and region_cache 0xFF) before it
+  // Scratch every stage returns to its rest state (all 0 or empty, role_cache 0xFF) before it
   // returns: filled only when the size changes or the last segmentation did not finish.
-  if (!s.scratch_at_rest || s.cut_mask.size() != s.n) {
-    s.cut_mask.assign(s.n, 0);
-    s.he_seen.assign(s.n, 0);
+  if (!s.scratch_at_rest || s.role_cache.size() != s.n) {
     s.flow.assign(6 * s.n, 0);
     s.role_cache.assign(s.n, State::kNoCachedRole);
-    s.region_cache.assign(s.n, State::kNoCachedRegion);
     s.in_g.reset(s.n);
     s.failed2.reset(s.n);
   }

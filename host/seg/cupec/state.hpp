@@ -230,10 +230,6 @@ struct State {
   /// ExpandSegment's growth of G: the vertices of F' found to fail criterion (2) (at rest: empty).
   FlagSet failed2;
   StampMap<int32_t> comp, dist, parent;
-  /// cut_component's wave (0-1 BFS over triangles t = 2 * cell + lower): distance and parent
-  /// of each triangle reached, in one entry (one load per lookup).
-  struct TriReach { int32_t dist, parent; };
-  StampMap<TriReach> tri_reach;
   std::vector<int32_t> wave_exits;  ///< cut_component: exit triangles of the wave, t * 2 + cost
   /// Per vertex v = (r, c): bit k (k < 6) = wedge k of v (the triangle between neighbour
   /// directions k and k+1, kNeighbourOffsets order) is a triangle of the mesh (its cell inside
@@ -242,24 +238,17 @@ struct State {
   static constexpr uint8_t kFirstColumn = 1u << 6, kLastCellColumn = 1u << 7;
   StampMap<int32_t> link_head, link_tail;  ///< ExpandSegment: per segment id, its F-vertex list
   std::vector<int32_t> link_v, link_next;  ///< the lists' entries: vertex, next entry (-1 ends)
-  std::vector<uint8_t> cut_mask;  ///< per vertex: bit k = edge (v, v + delta[k]) is cut, k < 3
-  std::vector<uint8_t> he_seen;   ///< per vertex: bit k = boundary half-edge (v, k) traced
   /// expand_again: per vertex, 1 while all its mesh neighbours may be in its own segment
   /// (cleared when a neighbour or the vertex itself changes segment).
   std::vector<uint8_t> interior;
   std::vector<int8_t> flow;       ///< min_cut: flow on directed edge (v, k) at 6 v + k, else 0
-  /// cut_component: per vertex next to G_i, its CutRole (bits 0-1) and separation-plane side
-  /// (bit 2), filled for the vertices in cut_touched and reset to kNoCachedRole after the cut.
+  /// Per vertex: its CutRole (bits 0-1) and separation-plane side (bit 2) where a cut caches
+  /// them, else kNoCachedRole (at rest; cut_roles.hpp).
   std::vector<uint8_t> role_cache;
-  std::vector<int32_t> cut_touched;  ///< cut_component: G_i and its neighbours
-  /// True when cut_mask, he_seen, flow, role_cache, region_cache, in_g and failed2 are known to be at rest (a segmentation
+  /// True when flow, role_cache, in_g and failed2 are known to be at rest (a segmentation
   /// with this State finished): init_state then skips refilling them.
   bool scratch_at_rest = false;
   static constexpr uint8_t kNoCachedRole = 0xFF;
-  /// cut_component: per vertex in cut_touched, bit k = wedge k is a triangle of the region H
-  /// around G_i; kNoCachedRegion otherwise (at rest).
-  std::vector<uint8_t> region_cache;
-  static constexpr uint8_t kNoCachedRegion = 0xFF;
   /// cut_component's local index of the component being cut (local_index.hpp).
   CutIndex cut_local;
 
