@@ -23,9 +23,14 @@ ExpandStats expand_segment(State& s, int32_t f, const std::vector<int32_t>& fron
   s.link_v.clear();
   s.link_next.clear();
   auto enqueue_neighbours = [&](int v) {
-    s.for_each_neighbour(v, [&](int u, int) {
+    // The neighbours in another segment than F, found without a branch per neighbour (v is
+    // in F: an absent neighbour, read as v, is not one).
+    const unsigned other = neighbour_mask(s, v, [&](int u) {
       const int32_t sg = s.seg[u];
-      if (sg <= 0 || sg == f) return;
+      return static_cast<unsigned>(sg > 0) & static_cast<unsigned>(sg != f);
+    });
+    for_each_in_mask(s, v, other, [&](int u, int) {
+      const int32_t sg = s.seg[u];
       if (s.queued_seg.add(sg)) q_seg.push_back(sg);
       const int32_t tail = s.link_tail.get(sg, -1);
       // v already ends sg's list (another of its neighbours is in sg): a second entry would
@@ -163,9 +168,9 @@ ExpandStats expand_segment(State& s, int32_t f, const std::vector<int32_t>& fron
         const int v = comp_verts[h];
         const unsigned fresh = neighbour_mask(s, v, [&](int u) {
           const int32_t su = s.seg[u];
-          const bool in_g = s.in_g.contains(u);
-          flags |= ((su == f ? 1u : 0u) | (su == fp ? 2u : 0u)) & (in_g ? 0u : 3u);
-          return in_g & !s.comp.has(u);
+          const unsigned in_g = s.in_g.contains(u);  // 0 or 1: masks, not branches
+          flags |= (static_cast<unsigned>(su == f) | static_cast<unsigned>(su == fp) << 1) & (in_g - 1u);
+          return in_g & static_cast<unsigned>(!s.comp.has(u));
         });
         for_each_in_mask(s, v, fresh, [&](int u, int) { s.comp.set(u, ci), comp_verts.push_back(u); });
       }
