@@ -51,5 +51,19 @@ endforeach()
 add_test(NAME tsan_canary_clean COMMAND tsan_race_canary clean)
 set_tests_properties(tsan_canary_clean PROPERTIES ENVIRONMENT "${DUALMAP_TSAN_ENV}"
                      FAIL_REGULAR_EXPRESSION "ThreadSanitizer")
+# Cupec's Alg. 1 pipeline (host/seg/cupec/grow_pipeline.hpp: two threads handing segments over)
+# on OpenMP: the Cupec sources but segment_cupec's entry points (cupec.cpp and
+# cupec_options.cpp, which need the rest of the host library).
+file(GLOB TSAN_CUPEC_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/host/seg/cupec/*.cpp)
+list(FILTER TSAN_CUPEC_SOURCES EXCLUDE REGEX "/cupec(_options)?\\.cpp$")
+add_executable(tsan_cupec_pipeline tsan_cupec_pipeline.cpp ${TSAN_CUPEC_SOURCES})
+target_include_directories(tsan_cupec_pipeline PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(tsan_cupec_pipeline PRIVATE dualmap_tsan_kernels GTest::gtest_main)
+dualmap_target_options(tsan_cupec_pipeline)
+# MomentLanes (state.hpp) passes 32-byte vectors between always-inline functions of one file:
+# clang's note that such an argument's ABI differs without AVX concerns no call across files.
+target_compile_options(tsan_cupec_pipeline PRIVATE -Wno-psabi)
+add_test(NAME tsan_cupec_pipeline_openmp COMMAND tsan_cupec_pipeline)
+set_tests_properties(tsan_cupec_pipeline_openmp PROPERTIES ENVIRONMENT "${DUALMAP_TSAN_ENV}")
 add_custom_target(tsan_tests DEPENDS tsan_mesh tsan_normals tsan_planarity tsan_octree_keys
-                  tsan_race_canary)
+                  tsan_race_canary tsan_cupec_pipeline)

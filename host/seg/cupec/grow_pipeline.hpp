@@ -30,7 +30,8 @@ struct GrowExpandTimes {
 /// calling one labels and expands; serially it is the plain loop. The result is the same bits
 /// either way (the header says why).
 /// How grow_and_expand runs on an exec with 2 or more CPU threads. kAuto: as above; for tests,
-/// kTwoThreads: the two blocks whatever the scan's size; kPublisherOnly: no growing thread, the
+/// kTwoThreads: the two blocks whatever the scan's size, the second one growing from whenever
+/// it starts (kAuto leaves it out when it starts over 0.2 ms late); kPublisherOnly: no growing thread, the
 /// calling one grows each segment when it needs it (its path while block 1 has not started).
 enum class GrowSchedule { kAuto, kTwoThreads, kPublisherOnly };
 

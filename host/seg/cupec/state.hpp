@@ -129,7 +129,11 @@ struct MomentLanes {
   /// Adds the point whose lanes d are (x, y, z, x) relative to the origin.
   [[gnu::always_inline]] static void add(D4 d, D4& first, D4& second, double& zz) {
     first += d * D4{1.0, 1.0, 1.0, d[0]};
+#if defined(__clang__)  // the same lanes (clang builds the TSan tests: tests/tsan)
+    second += __builtin_shufflevector(d, d, 0, 0, 1, 1) * __builtin_shufflevector(d, d, 1, 2, 1, 2);
+#else
     second += __builtin_shuffle(d, I4{0, 0, 1, 1}) * __builtin_shuffle(d, I4{1, 2, 1, 2});
+#endif
     zz += d[2] * d[2];
   }
   /// The three sums as MomentSums' s[0..8].
