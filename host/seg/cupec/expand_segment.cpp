@@ -59,9 +59,12 @@ ExpandStats expand_segment(State& s, int32_t f, const std::vector<int32_t>& fron
     g.clear();
     for (int32_t at = s.link_head.get(fp, -1); at >= 0; at = s.link_next[at]) {
       const int32_t v = s.link_v[at];
-      for_each_neighbour_of(s, v, [&](int u, int) {
-        if (s.seg[u] == fp && !s.in_g.contains(u) && s.criterion2(pf, u))
-          s.in_g.insert(u), g.push_back(u);
+      // The neighbours in F' and not in G as a mask (v is in F: an absent neighbour is none).
+      const unsigned in_f1 = neighbour_mask(s, v, [&](int u) {
+        return static_cast<unsigned>(s.seg[u] == fp) & (static_cast<unsigned>(s.in_g.contains(u)) ^ 1u);
+      });
+      for_each_in_mask(s, v, in_f1, [&](int u, int) {
+        if (s.criterion2(pf, u)) s.in_g.insert(u), g.push_back(u);
       });
     }
     // The growth runs layer by layer (g is the BFS queue; layer d holds the vertices d mesh
