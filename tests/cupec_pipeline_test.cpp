@@ -10,57 +10,20 @@
 #include <string>
 
 #include "builtin_scan.hpp"
+#include "cupec_pipeline_util.hpp"
 #include "host/io/scan_io.hpp"
-#include "host/seg/cupec/expand_segment.hpp"
 #include "host/seg/cupec/grow_pipeline.hpp"
-#include "host/seg/cupec/noise.hpp"
-#include "host/seg/cupec/region_growing.hpp"
-#include "host/seg/cupec/seed_order.hpp"
-#include "host/seg/cupec/state.hpp"
-#include "kernels/mesh.hpp"
-#include "kernels/normals.hpp"
 
 namespace dualmap {
 namespace {
 
 using cupec::State;
 
-struct Input {
-  Scan scan;
-  Mesh mesh;
-  Normals normals;
-  CupecParams params;
-};
+using Input = testutil::PipelineInput;
+using testutil::plain_loop;
 
-Input make_input(Scan scan) {
-  const Exec e{Backend::Serial, 1};
-  Input in;
-  in.scan = std::move(scan);
-  in.mesh = build_mesh(e, in.scan);
-  in.normals = estimate_normals(e, in.scan, in.mesh);
-  // sigma_p as segment_cupec chooses it by default.
-  in.params.sigma_p = std::clamp(in.params.noise_factor * estimate_noise(e, in.scan, in.mesh, in.normals),
-                                 in.params.sigma_p_min, std::max(in.params.sigma_p_min, in.params.sigma_p_max));
-  return in;
-}
-
-void prepare(State& s, const Input& in) {
-  cupec::init_state(s, Exec{Backend::Serial, 1}, in.scan, in.mesh, in.normals, in.params);
-  cupec::seed_order(s.usable.data(), s.n, in.params.seed, s.order, s.draws);
-}
-
-/// Alg. 1 lines 4-12 as the plain loop, on s (prepared).
-void plain_loop(State& s) {
-  for (int32_t seed : s.order) {
-    if (s.seg[seed] != 0) continue;
-    const int32_t id = static_cast<int32_t>(s.planes.size());
-    s.planes.emplace_back();
-    s.size.push_back(0);
-    std::vector<int32_t> frontier;
-    cupec::grow_segment(s, seed, id, frontier);
-    if (s.params.expand && s.size[id] >= s.params.expand_min_size) cupec::expand_segment(s, id, frontier);
-  }
-}
+Input make_input(Scan scan) { return testutil::make_pipeline_input(std::move(scan)); }
+void prepare(State& s, const Input& in) { testutil::prepare_pipeline(s, in); }
 
 void expect_same(const State& want, const State& got, const std::string& what) {
   ASSERT_EQ(want.planes.size(), got.planes.size()) << what;
