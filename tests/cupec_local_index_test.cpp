@@ -118,7 +118,7 @@ TEST(CupecLocalIndex, MatchesTheScanArraysAndMinCut) {
         }
       }
       EXPECT_EQ(x.mesh[l], s.nbr[v]);
-      EXPECT_EQ(x.code[l], roles.compute_role(v) | (roles.compute_side(v) ? 4 : 0)) << "v " << v;
+      EXPECT_EQ(x.code[l], roles.role(v) | (roles.side(v) ? 4 : 0)) << "v " << v;
       EXPECT_EQ((x.bounds[l] & cupec::CutIndex::kFirstRow) != 0, r == 0);
       EXPECT_EQ((x.bounds[l] & cupec::CutIndex::kFirstColumn) != 0, c == 0);
       EXPECT_EQ((x.bounds[l] & cupec::CutIndex::kLastCellRow) != 0, r >= rows - 2);
@@ -132,7 +132,7 @@ TEST(CupecLocalIndex, MatchesTheScanArraysAndMinCut) {
           const int corner[3] = {v, (r + kDr[k]) * cols + c + kDc[k], (r + kDr[k1]) * cols + c + kDc[k1]};
           bool has_gi = false;
           for (int q : corner) {
-            const cupec::CutRole role = roles.compute_role(q);
+            const cupec::CutRole role = roles.role(q);
             in_h &= role != cupec::kOther;
             has_gi |= role == cupec::kGi;
           }

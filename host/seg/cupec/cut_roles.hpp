@@ -17,30 +17,14 @@ struct CutRoles {
   int32_t f, fp, ci;  ///< segment F, segment F', component index of G_i in s.comp
   const Plane& sep;   ///< the separation plane of F and F' (eqs. 4-5)
 
-  CutRole compute_role(int v) const {
+  /// The role of v.
+  CutRole role(int v) const {
     if (s.seg[v] == f) return kF;
     if (s.in_g.contains(v)) return s.comp.get(v, -1) == ci ? kGi : kOther;
     return s.seg[v] == fp ? kF2 : kOther;
   }
-  bool compute_side(int v) const { return s.distance(sep, v) >= 0.0; }
-  /// The role of v: from s.role_cache where filled (the same value, read in one load), else
-  /// computed. (cut_component and its min-cut now read roles from their local index,
-  /// local_index.hpp, so s.role_cache stays at rest; min_cut_component and the parallel case
-  /// compute.)
-  CutRole role(int v) const {
-    const uint8_t c = s.role_cache[v];
-    return c != State::kNoCachedRole ? static_cast<CutRole>(c & 3) : compute_role(v);
-  }
-  /// role(v) | side(v) << 2 (role_cache's encoding), in one load where cached.
-  uint8_t code(int v) const {
-    const uint8_t c = s.role_cache[v];
-    return c != State::kNoCachedRole ? c : static_cast<uint8_t>(compute_role(v) | (compute_side(v) ? 4 : 0));
-  }
   /// Which side of the separation plane vertex v lies on.
-  bool side(int v) const {
-    const uint8_t c = s.role_cache[v];
-    return c != State::kNoCachedRole ? (c >> 2 & 1) != 0 : compute_side(v);
-  }
+  bool side(int v) const { return s.distance(sep, v) >= 0.0; }
   /// Cut cost of edge (a, b): 0 when the separation plane separates its ends, else 1.
   int cost(int a, int b) const { return side(a) != side(b) ? 0 : 1; }
 };

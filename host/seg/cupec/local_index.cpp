@@ -40,14 +40,14 @@ void build_cut_index(State& s, int32_t f, int32_t fp, int32_t ci, const std::vec
   uint8_t* const code = x.code.data();
   int32_t m = 0;
   const CutRoles roles{s, f, fp, ci, sep};
-  auto side = [&](int v) { return roles.compute_side(v) ? 4u : 0u; };
+  auto side = [&](int v) { return roles.side(v) ? 4u : 0u; };
   auto add = [&](int v) {
     int32_t l = local_of[v];
     if (l >= 0) return l;
     l = m++;
     local_of[v] = l;
     vertex[l] = v;
-    code[l] = static_cast<uint8_t>(roles.compute_role(v) | side(v));
+    code[l] = static_cast<uint8_t>(roles.role(v) | side(v));
     return l;
   };
   const int rows = s.rows, cols = s.cols;
@@ -98,7 +98,7 @@ void build_cut_index(State& s, int32_t f, int32_t fp, int32_t ci, const std::vec
   x.count = m;
   // Region H: mesh triangles with no corner of role kOther and a corner in G_i. Each is
   // wedge k of a G_i vertex g, (g, a = neighbour k, b = neighbour k+1), and wedge k+2 of a and
-  // k+4 of b (mod 6: the directions go round a hexagon), as in Cut::cache_regions.
+  // k+4 of b (mod 6: the directions go round a hexagon).
   x.region.assign(static_cast<size_t>(m), 0);
   static constexpr uint8_t kBit[10] = {1, 2, 4, 8, 16, 32, 1, 2, 4, 8};  // 1 << (k mod 6)
   for (int32_t lg : x.gi) {

@@ -27,8 +27,8 @@ struct State;
 struct CutIndex {
   /// A grid neighbour outside the grid or not in the index.
   static constexpr int32_t kNone = -1;
-  /// code[]: role (CutRole, bits 0-1) | side of the separation plane << 2 (cut_roles.hpp's
-  /// encoding); kOutsideCode (role kOther) for a vertex not in the index.
+  /// code[]: role (CutRole, bits 0-1) | side of the separation plane << 2;
+  /// kOutsideCode (role kOther) for a vertex not in the index.
   static constexpr uint8_t kOutsideCode = 3;
   /// bounds[] bits: which triangles across the cell at the vertex lie outside the grid.
   static constexpr uint8_t kFirstRow = 1, kFirstColumn = 2, kLastCellRow = 4, kLastCellColumn = 8;
@@ -66,8 +66,8 @@ struct CutIndex {
 };
 
 /// Fills s.cut_local for component `ci` of G (`gi`: its vertices; roles from s.seg, s.in_g and
-/// s.comp as CutRoles::compute_role gives them for F = segment f, F' = segment fp; sides from
-/// `sep` as CutRoles::compute_side) and the region masks of H (Cut::cache_regions' bits).
+/// s.comp as CutRoles::role gives them for F = segment f, F' = segment fp; sides from
+/// `sep` as CutRoles::side) and the region masks of H (`region`).
 /// s.cut_local.local_of holds the local ids until release_cut_index.
 void build_cut_index(State& s, int32_t f, int32_t fp, int32_t ci, const std::vector<int32_t>& gi,
                      const Plane& sep);

@@ -235,11 +235,10 @@ void init_state(State& s, const Exec& exec, const Scan& scan, const Mesh& mesh,
       out[cols - 1] = checked(r, cols - 1);
     }
   });
-  // Scratch every stage returns to its rest state (all 0 or empty, role_cache 0xFF) before it
+  // Scratch every stage returns to its rest state (all 0 or empty) before it
   // returns: filled only when the size changes or the last segmentation did not finish.
-  if (!s.scratch_at_rest || s.role_cache.size() != s.n) {
+  if (!s.scratch_at_rest || s.flow.size() != 6 * s.n) {
     s.flow.assign(6 * s.n, 0);
-    s.role_cache.assign(s.n, State::kNoCachedRole);
     s.in_g.reset(s.n);
     s.failed2.reset(s.n);
   }

@@ -246,13 +246,9 @@ struct State {
   /// (cleared when a neighbour or the vertex itself changes segment).
   std::vector<uint8_t> interior;
   std::vector<int8_t> flow;       ///< min_cut: flow on directed edge (v, k) at 6 v + k, else 0
-  /// Per vertex: its CutRole (bits 0-1) and separation-plane side (bit 2) where a cut caches
-  /// them, else kNoCachedRole (at rest; cut_roles.hpp).
-  std::vector<uint8_t> role_cache;
-  /// True when flow, role_cache, in_g and failed2 are known to be at rest (a segmentation
+  /// True when flow, in_g and failed2 are known to be at rest (a segmentation
   /// with this State finished): init_state then skips refilling them.
   bool scratch_at_rest = false;
-  static constexpr uint8_t kNoCachedRole = 0xFF;
   /// cut_component's local index of the component being cut (local_index.hpp).
   CutIndex cut_local;
 
