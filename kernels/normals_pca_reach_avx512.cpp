@@ -41,16 +41,18 @@ constexpr int kSpan = 56;  // 7 groups of 8: bits up to 48 + 7 + 6 < 64 for w <=
 
 /// Lanes j = 0..7: window of column c0 + j = s0 + 8 g + j. e[k]: edge direction k's bits,
 /// byte lr = window row lr (bit lc = column c0 + j - half + lc).
-void reach8(const PcaReachRow& a, const uint64_t chunk[][6], int c0, int g, uint32_t todo) {
+void reach8(const PcaLaneRow& a, uint32_t* reach, const uint64_t chunk[][6], int c0, int g,
+            uint32_t todo) {
   const int w = a.window, half = w / 2;
+  const size_t centre = static_cast<size_t>(a.lrow) * a.stride + a.pad + c0;  // (lrow, c0)
   // A non-finite centre reaches nothing (the scalar loop's all_finite test): its words are 0.
   const __m512 inf = _mm512_set1_ps(__builtin_inff());
   const uint32_t finite =
-      _mm512_cmp_ps_mask(_mm512_abs_ps(_mm512_loadu_ps(a.x + c0)), inf, _CMP_LT_OQ) &
-      _mm512_cmp_ps_mask(_mm512_abs_ps(_mm512_loadu_ps(a.y + c0)), inf, _CMP_LT_OQ) &
-      _mm512_cmp_ps_mask(_mm512_abs_ps(_mm512_loadu_ps(a.z + c0)), inf, _CMP_LT_OQ);
+      _mm512_cmp_ps_mask(_mm512_abs_ps(_mm512_loadu_ps(a.x + centre)), inf, _CMP_LT_OQ) &
+      _mm512_cmp_ps_mask(_mm512_abs_ps(_mm512_loadu_ps(a.y + centre)), inf, _CMP_LT_OQ) &
+      _mm512_cmp_ps_mask(_mm512_abs_ps(_mm512_loadu_ps(a.z + centre)), inf, _CMP_LT_OQ);
   for (uint32_t none = todo & ~finite; none != 0; none &= none - 1) {
-    uint32_t* rc = a.reach + static_cast<size_t>(c0 + __builtin_ctz(none)) * a.rstride;
+    uint32_t* rc = reach + static_cast<size_t>(c0 + __builtin_ctz(none)) * a.rstride;
     for (int lr = 0; lr < w; ++lr) rc[lr] = 0u;
     rc[a.rstride - 1] = 0u;
   }
@@ -89,7 +91,7 @@ void reach8(const PcaReachRow& a, const uint64_t chunk[][6], int c0, int g, uint
   _mm512_store_si512(out, r);
   for (; todo != 0; todo &= todo - 1) {
     const int j = __builtin_ctz(todo);
-    uint32_t* rc = a.reach + static_cast<size_t>(c0 + j) * a.rstride;
+    uint32_t* rc = reach + static_cast<size_t>(c0 + j) * a.rstride;
     for (int lr = 0; lr < w; ++lr) rc[lr] = static_cast<uint32_t>(out[j] >> (8 * lr)) & 0xffu;
     rc[a.rstride - 1] = static_cast<uint32_t>(__builtin_popcountll(out[j]));
   }
@@ -101,7 +103,8 @@ void reach8(const PcaReachRow& a, const uint64_t chunk[][6], int c0, int g, uint
 
 namespace dualmap::detail {
 
-bool run_pca_reach_row_avx512(const PcaReachRow& row) {
+bool run_pca_reach_row_avx512(const PcaLaneRow& row, const uint64_t* bits, size_t row_bits,
+                              int words, uint32_t* reach) {
   static const bool has = __builtin_cpu_supports("avx512f");
   if (!has || portable_normal_rows_forced() || row.window > 7) return false;
   const int w = row.window, half = w / 2;
@@ -115,13 +118,13 @@ bool run_pca_reach_row_avx512(const PcaReachRow& row) {
       if (todo == 0) continue;
       if (!have) {
         for (int lr = 0; lr < w; ++lr) {
-          const uint64_t* b = row.bits + static_cast<size_t>(row.lrow + lr - half) * row.row_bits;
+          const uint64_t* b = bits + static_cast<size_t>(row.lrow + lr - half) * row_bits;
           for (int k = 0; k < 6; ++k)
-            chunk[lr][k] = bits64_at(b + (2 + k) * row.words, 64 + s0 - half);
+            chunk[lr][k] = bits64_at(b + (2 + k) * words, 64 + s0 - half);
         }
         have = true;
       }
-      reach8(row, chunk, c0, g, todo);
+      reach8(row, reach, chunk, c0, g, todo);
     }
   }
   return true;
@@ -132,7 +135,9 @@ bool run_pca_reach_row_avx512(const PcaReachRow& row) {
 #else
 
 namespace dualmap::detail {
-bool run_pca_reach_row_avx512(const PcaReachRow&) { return false; }
+bool run_pca_reach_row_avx512(const PcaLaneRow&, const uint64_t*, size_t, int, uint32_t*) {
+  return false;
+}
 }  // namespace dualmap::detail
 
 #endif

@@ -196,23 +196,28 @@ void run_pca_row_block(const PcaRowArgs& a, int r0, int r1) {
     }
     fast_words[0] = 0;
     fast_words[words - 1] = 0;
+    // The row as the lane loop reads it (its reach words are filled next).
+    PcaLaneRow row;
+    row.x = X;
+    row.y = Y;
+    row.z = Z;
+    row.stride = stride;
+    row.pad = kPad;
+    row.lrow = lrow;
+    row.half = half;
+    row.window = w;
+    row.cols = cols;
+    row.reach = reach;
+    row.fast = fast_words;
+    row.rstride = rstride;
+    row.row_i = static_cast<size_t>(r) * cols;
+    row.prm = prm;
+    row.normal = a.normal;
+    row.planarity = a.planarity;
     // The other columns, found by their clear fast bits (a fully connected column needs no
     // reach words: the lane loop reads its fast bit): 8 at a time in AVX-512 lanes where the
     // CPU has them, else one by one.
-    PcaReachRow reach_row;
-    reach_row.bits = sc.bits.data();
-    reach_row.row_bits = row_bits;
-    reach_row.words = words;
-    reach_row.lrow = lrow;
-    reach_row.window = w;
-    reach_row.cols = cols;
-    reach_row.fast = fast_words;
-    reach_row.x = X + lrow * stride + kPad;
-    reach_row.y = Y + lrow * stride + kPad;
-    reach_row.z = Z + lrow * stride + kPad;
-    reach_row.reach = reach;
-    reach_row.rstride = rstride;
-    const bool reach_done = run_pca_reach_row_avx512(reach_row);
+    const bool reach_done = run_pca_reach_row_avx512(row, sc.bits.data(), row_bits, words, reach);
     for (int i = 1; i + 1 < words && !reach_done; ++i) {
       const int c0 = 64 * (i - 1);
       uint64_t other = ~fast_words[i];
@@ -245,23 +250,6 @@ void run_pca_row_block(const PcaRowArgs& a, int r0, int r1) {
         rc[rstride - 1] = count;
       }
     }
-    PcaLaneRow row;
-    row.x = X;
-    row.y = Y;
-    row.z = Z;
-    row.stride = stride;
-    row.pad = kPad;
-    row.lrow = lrow;
-    row.half = half;
-    row.window = w;
-    row.cols = cols;
-    row.reach = reach;
-    row.fast = fast_words;
-    row.rstride = rstride;
-    row.row_i = static_cast<size_t>(r) * cols;
-    row.prm = prm;
-    row.normal = a.normal;
-    row.planarity = a.planarity;
     if (!run_pca_lane_row_avx512(row)) pca_lane_row<Lanes4>(row);
   }
 }

@@ -56,30 +56,15 @@ struct PcaLaneRow {
   float* planarity = nullptr;
 };
 
-/// The reach words of one vertex row's windows that are not fully connected (w <= 7), for
-/// run_pca_reach_row_avx512: the edge planes built by run_pca_row_block, the row's fast words,
-/// and its centre points (SoA).
-struct PcaReachRow {
-  const uint64_t* bits = nullptr;  ///< local row 0's bit planes; local row lr at lr * row_bits,
-  size_t row_bits = 0;             ///< plane p (2 + k: edge direction k) at p * words
-  int words = 0;                   ///< 64-bit words per plane (bit 64 + c is column c)
-  int lrow = 0;                    ///< local row of the vertex row
-  int window = 0;
-  int cols = 0;
-  const uint64_t* fast = nullptr;  ///< bit 64 + c: column c's window is fully connected
-  const float* x = nullptr;        ///< centre points: column c at x[c], y[c], z[c]
-  const float* y = nullptr;
-  const float* z = nullptr;
-  uint32_t* reach = nullptr;  ///< per column c: window reach words at c * rstride, then the count
-  size_t rstride = 0;
-};
-
-/// For every column of the row whose fast bit is clear: its reach words (the window cells
+/// For every column of `row` whose fast bit is clear: its reach words (the window cells
 /// mesh-connected to the centre, gpu::pca_reach_from_edges; nothing for a non-finite centre)
-/// and their count, 8 columns at a time in AVX-512 lanes (one 64-bit packed window per
-/// lane). False (nothing done) where the CPU lacks AVX-512F, the window is over 7, the build
-/// is not GCC on x86-64, or force_portable_normal_rows is on.
-bool run_pca_reach_row_avx512(const PcaReachRow& row);
+/// and their count into `reach` (row.reach's layout: column c at c * row.rstride), 8 columns
+/// at a time in AVX-512 lanes (one packed 64-bit window per lane). `bits`: the edge bit planes
+/// of run_pca_row_block (local row lr at lr * row_bits, plane 2 + k = edge direction k at
+/// (2 + k) * words, bit 64 + c = column c). False (nothing done) where the CPU lacks AVX-512F,
+/// the window is over 7, the build is not GCC on x86-64, or force_portable_normal_rows is on.
+bool run_pca_reach_row_avx512(const PcaLaneRow& row, const uint64_t* bits, size_t row_bits,
+                              int words, uint32_t* reach);
 
 /// The lane loop of one row in 16 AVX-512 lanes; false (nothing done) where the CPU lacks
 /// AVX-512F, the build is not GCC on x86-64, or force_portable_normal_rows
