@@ -3,12 +3,13 @@
 // differ) and random roles, every local id's grid neighbours, mesh edges, role, side, cell
 // bounds and region-H wedges are those computed from the scan directly, the first ids are G_i
 // and its mesh neighbours in cut_component's order, and min_cut_indexed on the index gives
-// min_cut_component's flow and moved vertices.
+// the flow and moved vertices of the same max-flow on the scan arrays (cupec_min_cut_reference.hpp).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <random>
 
+#include "cupec_min_cut_reference.hpp"
 #include "cupec_testutil.hpp"
 #include "host/seg/cupec/cut_roles.hpp"
 #include "host/seg/cupec/local_index.hpp"
@@ -143,7 +144,7 @@ TEST(CupecLocalIndex, MatchesTheScanArraysAndMinCut) {
       }
     }
 
-    // min_cut_indexed against min_cut_component on the same roles.
+    // min_cut_indexed against the scan-array max-flow on the same roles.
     const std::vector<int32_t> seg_before = s.seg;
     std::vector<int32_t> moved_local, moved_scan;
     const int flow_local = cupec::min_cut_indexed(s, 1, moved_local);
@@ -151,7 +152,7 @@ TEST(CupecLocalIndex, MatchesTheScanArraysAndMinCut) {
     cupec::release_cut_index(s);
     for (int v = 0; v < rows * cols; ++v) ASSERT_EQ(x.local_of[v], cupec::CutIndex::kNone);
     s.seg = seg_before;
-    const int flow_scan = cupec::min_cut_component(s, 1, 2, 0, gi, sep, moved_scan);
+    const int flow_scan = testutil::min_cut_reference(s, 1, 2, 0, gi, sep, moved_scan);
     EXPECT_EQ(flow_local, flow_scan) << "trial " << trial;
     EXPECT_EQ(moved_local, moved_scan) << "trial " << trial;
     EXPECT_EQ(seg_local, s.seg) << "trial " << trial;

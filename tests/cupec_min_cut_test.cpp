@@ -1,13 +1,14 @@
-// The minimum cut of ExpandSegment (host/seg/cupec/min_cut.*) against brute force: on small
-// grids with random roles (F, F'' and G_i vertices) and random separation planes, the cut it
-// returns has the smallest cost over every split of G_i between F and F''.
+// The minimum cut of ExpandSegment (Alg. 2 line 15) against brute force: on small grids with
+// random roles (F, F'' and G_i vertices) and random separation planes, the cut the scan-array
+// max-flow (cupec_min_cut_reference.hpp, which CupecLocalIndex compares with the product's
+// min_cut_indexed) returns has the smallest cost over every split of G_i between F and F''.
 #include <gtest/gtest.h>
 
 #include <climits>
 #include <random>
 
 #include "cupec_testutil.hpp"
-#include "host/seg/cupec/min_cut.hpp"
+#include "cupec_min_cut_reference.hpp"
 #include "host/seg/cupec/state.hpp"
 
 namespace dualmap {
@@ -72,7 +73,7 @@ TEST(CupecMinCut, MatchesBruteForceOnSmallGrids) {
       best = std::min(best, cost(split));
     }
     std::vector<int32_t> moved;
-    const int flow = cupec::min_cut_component(s, 1, 2, 0, gi, sep, moved);
+    const int flow = testutil::min_cut_reference(s, 1, 2, 0, gi, sep, moved);
     for (int v = 0; v < rows * cols; ++v) split[v] = s.seg[v] == 1 && !s.in_g.contains(v);
     for (int32_t v : moved) {
       EXPECT_TRUE(s.in_g.contains(v)) << "trial " << trial;
@@ -80,7 +81,6 @@ TEST(CupecMinCut, MatchesBruteForceOnSmallGrids) {
     }
     EXPECT_EQ(flow, best) << "trial " << trial;
     EXPECT_EQ(cost(split), best) << "trial " << trial;
-    for (int8_t x : s.flow) ASSERT_EQ(x, 0) << "flow left behind, trial " << trial;
     ++checked;
     positive += best > 0;
   }

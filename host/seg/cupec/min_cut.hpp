@@ -13,17 +13,14 @@
 
 namespace dualmap::cupec {
 
-/// Splits component `ci` of G (`gi`: its vertices; s.comp: component of every G vertex) between
-/// F = segment f and F'' = the vertices of segment fp outside G by a minimum cut: sources are
-/// F's vertices next to G_i, sinks the F'' vertices next to G_i, every mesh edge with an end in
-/// G_i has capacity 1 when its ends lie on the same side of `sep` and 0 otherwise. F takes the
-/// G_i vertices on the source side (reachable from F in the residual graph); they are set to f
-/// in s.seg and appended to `moved`. Returns the cut's cost (the flow).
-int min_cut_component(State& s, int32_t f, int32_t fp, int32_t ci, const std::vector<int32_t>& gi,
-                      const Plane& sep, std::vector<int32_t>& moved);
-
-/// min_cut_component on the local index s.cut_local of the component (build_cut_index with the
-/// same f, fp, ci, gi and sep): the same flow, the same vertices moved in the same order.
+/// Splits the component G_i held by the local index s.cut_local (build_cut_index) between
+/// F = segment f and F'' by a minimum cut: sources are F's vertices next to G_i, sinks the F''
+/// vertices next to G_i, every mesh edge with an end in G_i has capacity 1 when its ends lie
+/// on the same side of the separation plane and 0 otherwise. F takes the G_i vertices on the
+/// source side (reachable from F in the residual graph); they are set to f in s.seg and
+/// appended to `moved`. Returns the cut's cost (the flow). Tests: CupecMinCut (brute force on
+/// small grids), CupecLocalIndex (the same cut as a max-flow on the scan's arrays,
+/// tests/cupec_min_cut_reference.hpp).
 int min_cut_indexed(State& s, int32_t f, std::vector<int32_t>& moved);
 
 }  // namespace dualmap::cupec

@@ -237,8 +237,7 @@ void init_state(State& s, const Exec& exec, const Scan& scan, const Mesh& mesh,
   });
   // Scratch every stage returns to its rest state (all 0 or empty) before it
   // returns: filled only when the size changes or the last segmentation did not finish.
-  if (!s.scratch_at_rest || s.flow.size() != 6 * s.n) {
-    s.flow.assign(6 * s.n, 0);
+  if (!s.scratch_at_rest || s.in_g.size() != s.n || s.failed2.size() != s.n) {
     s.in_g.reset(s.n);
     s.failed2.reset(s.n);
   }

@@ -245,8 +245,7 @@ struct State {
   /// expand_again: per vertex, 1 while all its mesh neighbours may be in its own segment
   /// (cleared when a neighbour or the vertex itself changes segment).
   std::vector<uint8_t> interior;
-  std::vector<int8_t> flow;       ///< min_cut: flow on directed edge (v, k) at 6 v + k, else 0
-  /// True when flow, in_g and failed2 are known to be at rest (a segmentation
+  /// True when in_g and failed2 are known to be at rest (a segmentation
   /// with this State finished): init_state then skips refilling them.
   bool scratch_at_rest = false;
   /// cut_component's local index of the component being cut (local_index.hpp).
