@@ -8,7 +8,8 @@ namespace dualmap::cupec {
 int min_cut_indexed(State& s, int32_t f, std::vector<int32_t>& moved) {
   // Dinic's max-flow on the local ids of s.cut_local (every vertex the flow reaches is in it:
   // G_i, and F and F'' next to G_i). tests/cupec_min_cut_reference.hpp runs the same steps on
-  // the scan's arrays (the same sources, search order and cut), which the tests compare. A neighbour outside the index is not in G_i: never usable.
+  // the scan's arrays (the same sources, search order and cut), which the tests compare. A
+  // neighbour outside the index is not in G_i: never usable.
   CutIndex& x = s.cut_local;
   const int32_t m = x.size();
   auto role = [&](int32_t l) { return static_cast<CutRole>(x.code_of(l) & 3u); };

@@ -8,7 +8,6 @@
 #include <cstdint>
 #include <vector>
 
-#include "host/core/plane.hpp"
 #include "host/seg/cupec/state.hpp"
 
 namespace dualmap::cupec {
