@@ -1,7 +1,8 @@
 #pragma once
 // Test reference for ExpandSegment's minimum cut (Alg. 2 line 15, host/seg/cupec/min_cut.*):
 // the same max-flow (Dinic, unit capacities) as min_cut_indexed, step for step, on the scan's
-// own arrays (s.seg, s.in_g, s.comp, the grid neighbours) instead of the cut's local index.
+// own arrays (s.seg, s.in_g, s.comp, the grid neighbours) instead of the cut's local index,
+// with its flow, levels and arc pointers of its own (the product's State has none of them).
 // CupecMinCut checks it against brute force on small grids and CupecLocalIndex checks
 // min_cut_indexed against it on larger random scans, where brute force is out of reach.
 #include <cstdint>
@@ -45,8 +46,9 @@ inline int min_cut_reference(cupec::State& s, int32_t f, int32_t fp, int32_t ci,
     return ru == kGi || (ru == kF2 && g.role(v) == kGi);
   };
   std::vector<int32_t>& q = s.queue;
-  StampMap<int32_t>& level = s.dist;
-  StampMap<int32_t>& arc = s.parent;  // current-arc pointer of each vertex in this phase
+  StampMap<int32_t> level, arc;  // BFS level; current-arc pointer of each vertex in a phase
+  level.resize(s.n);
+  arc.resize(s.n);
   std::vector<int32_t>& path = s.list_e;
   int flow = 0;
   for (;;) {

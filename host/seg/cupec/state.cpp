@@ -187,8 +187,6 @@ void init_state(State& s, const Exec& exec, const Scan& scan, const Mesh& mesh,
   s.link_head.resize(s.n + 1);
   s.link_tail.resize(s.n + 1);
   s.comp.resize(s.n);
-  s.dist.resize(s.n);
-  s.parent.resize(s.n);
   s.reach.resize(s.n);
   s.reach_packed.resize(s.n);
   // Wedge k of (r, c) is the triangle upper(r,c), lower(r,c), upper(r,c-1), lower(r-1,c-1),

@@ -233,7 +233,7 @@ struct State {
   FlagSet in_g;
   /// ExpandSegment's growth of G: the vertices of F' found to fail criterion (2) (at rest: empty).
   FlagSet failed2;
-  StampMap<int32_t> comp, dist, parent;
+  StampMap<int32_t> comp;
   std::vector<int32_t> wave_exits;  ///< cut_component: exit triangles of the wave, t * 2 + cost
   /// Per vertex v = (r, c): bit k (k < 6) = wedge k of v (the triangle between neighbour
   /// directions k and k+1, kNeighbourOffsets order) is a triangle of the mesh (its cell inside
