@@ -197,7 +197,7 @@ struct State {
   std::vector<PlaneFit> last_fit;
 
   // Scratch, reused by every call of every stage.
-  std::vector<int32_t> queue, list_a, list_b, list_c, list_d, list_e, list_f, list_g, list_h;
+  std::vector<int32_t> queue, list_a, list_b, list_c, list_d, list_e, list_f;
   std::vector<int32_t> order, count, dense, sorted;  ///< segment_cupec's seed order and labels
   std::vector<uint32_t> draws;  ///< seed_order's generator draws (scratch)
   std::vector<SegmentSums> final_sums;  ///< segment_cupec's final fits: per segment id
@@ -226,7 +226,7 @@ struct State {
   /// The same labels packed in 32 bits (connect.cpp's PackedReach), used when they fit.
   StampMap<uint32_t> reach_packed;
   std::vector<int32_t> seg_queue, comp_start, cycle, runs, moved, bucket_now, bucket_next,
-      frontier, comp_one;
+      comp_one;
   std::vector<uint8_t> comp_next_to;  ///< ExpandSegment: per G_i, bit 0 next to F, bit 1 next to F''
   StampSet visited, queued_seg;
   /// G of the ExpandSegment step running (Alg. 2 line 5); empty between steps (at rest).
