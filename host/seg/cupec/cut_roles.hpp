@@ -9,9 +9,6 @@
 
 namespace dualmap::cupec {
 
-/// F, F'' = F' \ G, G_i itself, or anything else.
-enum CutRole : uint8_t { kF, kF2, kGi, kOther };
-
 struct CutRoles {
   State& s;
   int32_t f, fp, ci;  ///< segment F, segment F', component index of G_i in s.comp

@@ -18,6 +18,9 @@ namespace dualmap::cupec {
 
 struct State;
 
+/// F, F'' = F' \ G, G_i itself, or anything else (CutRoles::role, cut_roles.hpp).
+enum CutRole : uint8_t { kF, kF2, kGi, kOther };
+
 /// G_i and every grid neighbour of its vertices (in the six directions of kNeighbourOffsets),
 /// with local ids 0..size()-1. Local ids [0, touched_end) are G_i and its mesh neighbours in
 /// the order cut_component lists them (G_i's vertices in order, each followed by its mesh
@@ -55,6 +58,11 @@ struct CutIndex {
   int32_t size() const { return count; }
   /// Code of local id l, kOutsideCode for kNone.
   uint8_t code_of(int32_t l) const { return l < 0 ? kOutsideCode : code[l]; }
+  /// Role of local id l (kOther for kNone).
+  CutRole role_of(int32_t l) const { return static_cast<CutRole>(code_of(l) & 3u); }
+  /// Cut cost of the edge between local ids a and b (CutRoles::cost): 0 when the separation
+  /// plane separates them, else 1.
+  int cost(int32_t a, int32_t b) const { return ((code_of(a) ^ code_of(b)) & 4u) ? 0 : 1; }
   /// Local id of the cell vertex of wedge k (0..5) of local vertex l (the triangle is
   /// 2 * cell + lower, lower = k & 1): l itself for k = 0, 1; its (0,-1) neighbour for 2;
   /// (-1,-1) for 3, 4; (-1,0) for 5.

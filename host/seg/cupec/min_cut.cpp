@@ -12,12 +12,10 @@ int min_cut_indexed(State& s, int32_t f, std::vector<int32_t>& moved) {
   // neighbour outside the index is not in G_i: never usable.
   CutIndex& x = s.cut_local;
   const int32_t m = x.size();
-  auto role = [&](int32_t l) { return static_cast<CutRole>(x.code_of(l) & 3u); };
   std::vector<int8_t>& flow = x.flow;
   flow.assign(6 * static_cast<size_t>(m), 0);
   auto residual = [&](int32_t v, int k) {  // cut cost of (v, its neighbour k) minus the flow
-    const int cost = ((x.code[v] ^ x.code_of(x.grid[v][k])) & 4u) ? 0 : 1;
-    return cost - flow[6 * static_cast<size_t>(v) + k];
+    return x.cost(v, x.grid[v][k]) - flow[6 * static_cast<size_t>(v) + k];
   };
   // Sources: F's vertices next to G_i.
   std::vector<int32_t>& sources = x.sources;
@@ -26,11 +24,11 @@ int min_cut_indexed(State& s, int32_t f, std::vector<int32_t>& moved) {
   for (int32_t v : x.gi)
     for (unsigned b = x.mesh[v]; b != 0; b &= b - 1) {
       const int32_t u = x.grid[v][__builtin_ctz(b)];
-      if (role(u) == kF && !x.visited[u]) x.visited[u] = 1, sources.push_back(u);
+      if (x.role_of(u) == kF && !x.visited[u]) x.visited[u] = 1, sources.push_back(u);
     }
   auto usable = [&](int32_t v, int32_t u) {
-    const CutRole ru = role(u);
-    return ru == kGi || (ru == kF2 && role(v) == kGi);
+    const CutRole ru = x.role_of(u);
+    return ru == kGi || (ru == kF2 && x.role_of(v) == kGi);
   };
   std::vector<int32_t>& q = x.queue;
   std::vector<int32_t>& level = x.level;  // -1: none; -2: dead end in this phase
@@ -47,14 +45,14 @@ int min_cut_indexed(State& s, int32_t f, std::vector<int32_t>& moved) {
     bool reached = false;
     for (size_t h = 0; h < q.size(); ++h) {
       const int32_t v = q[h];
-      if (role(v) == kF2) continue;  // a sink: the path ends here
+      if (x.role_of(v) == kF2) continue;  // a sink: the path ends here
       for (unsigned b = x.mesh[v]; b != 0; b &= b - 1) {
         const int k = __builtin_ctz(b);
         const int32_t u = x.grid[v][k];
         if (u < 0 || level[u] != -1 || !usable(v, u) || residual(v, k) <= 0) continue;
         level[u] = level[v] + 1;
         q.push_back(u);
-        reached |= role(u) == kF2;
+        reached |= x.role_of(u) == kF2;
       }
     }
     if (!reached) break;
@@ -64,7 +62,7 @@ int min_cut_indexed(State& s, int32_t f, std::vector<int32_t>& moved) {
       path.assign(1, src);
       while (!path.empty()) {
         const int32_t v = path.back();
-        if (path.size() > 1 && role(v) == kF2) {
+        if (path.size() > 1 && x.role_of(v) == kF2) {
           for (size_t i = 0; i + 1 < path.size(); ++i) {  // augment by 1 along the path
             const int32_t a = path[i], b = path[i + 1];
             for (int k = 0; k < 6; ++k)
@@ -105,7 +103,7 @@ int min_cut_indexed(State& s, int32_t f, std::vector<int32_t>& moved) {
     for (unsigned b = x.mesh[v]; b != 0; b &= b - 1) {
       const int k = __builtin_ctz(b);
       const int32_t u = x.grid[v][k];
-      if (u < 0 || x.visited[u] || role(u) != kGi || residual(v, k) <= 0) continue;
+      if (u < 0 || x.visited[u] || x.role_of(u) != kGi || residual(v, k) <= 0) continue;
       x.visited[u] = 1;
       q.push_back(u);
     }

@@ -101,8 +101,6 @@ CutKind cut_component(State& s, int32_t f, int32_t fp, int32_t ci, const std::ve
   build_cut_index(s, f, fp, ci, gi, sep);
   const ReleaseIndex release{s};
   CutIndex& x = s.cut_local;
-  auto role = [&](int32_t l) { return static_cast<CutRole>(x.code_of(l) & 3u); };
-  auto cost = [&](int32_t a, int32_t b) { return ((x.code_of(a) ^ x.code_of(b)) & 4u) ? 0 : 1; };
   auto region_wedge = [&](int32_t l, int k) {  // k in -1 .. 5
     return (x.region[l] >> (k < 0 ? k + 6 : k) & 1) != 0;
   };
@@ -119,7 +117,7 @@ CutKind cut_component(State& s, int32_t f, int32_t fp, int32_t ci, const std::ve
   runs.clear();
   auto edge_class = [&](int he) {  // of half-edge he = v * 8 + k: 0 open, 1 F-F, 2 F''-F''
     const int32_t v = he >> 3;
-    const CutRole a = role(v), b = role(x.grid[v][he & 7]);
+    const CutRole a = x.role_of(v), b = x.role_of(x.grid[v][he & 7]);
     if (a == b && a == kF) return 1;
     if (a == b && a == kF2) return 2;
     return 0;
@@ -205,7 +203,7 @@ CutKind cut_component(State& s, int32_t f, int32_t fp, int32_t ci, const std::ve
     for (int32_t i = 0; i < src_len; ++i) {
       const int he = cycle[src_at + i], v = he >> 3, k = he & 7;
       const int32_t t = x.wedge(v, k);
-      const int c = cost(v, x.grid[v][k]);
+      const int c = x.cost(v, x.grid[v][k]);
       if (dist[t] <= c) continue;
       dist[t] = c, parent[t] = -1 - he;  // entered from outside through boundary half-edge he
       (c == 0 ? cur : nxt).push_back(t);
@@ -220,7 +218,7 @@ CutKind cut_component(State& s, int32_t f, int32_t fp, int32_t ci, const std::ve
     exits.clear();
     for (int32_t i = 0; i < dst_len; ++i) {
       const int he = cycle[dst_at + i], v = he >> 3, k = he & 7;
-      exits.push_back(2 * x.wedge(v, k) + cost(v, x.grid[v][k]));
+      exits.push_back(2 * x.wedge(v, k) + x.cost(v, x.grid[v][k]));
     }
     auto exit_within = [&](int32_t d) {
       for (int32_t e : exits)
