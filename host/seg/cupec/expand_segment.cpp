@@ -57,12 +57,14 @@ ExpandStats expand_segment(State& s, int32_t f, const std::vector<int32_t>& fron
     // including the condition (3) ... results in noisy segment boundaries"; we follow the text.
     for (int32_t v : g) s.in_g.erase(v);  // the last step's G (its other vertices left G)
     g.clear();
+    // u is in F' and not (yet) in G: 0 or 1, for neighbour_mask (no branch per neighbour).
+    auto in_f1_not_g = [&](int u) {
+      return static_cast<unsigned>(s.seg[u] == fp) & (static_cast<unsigned>(s.in_g.contains(u)) ^ 1u);
+    };
     for (int32_t at = s.link_head.get(fp, -1); at >= 0; at = s.link_next[at]) {
       const int32_t v = s.link_v[at];
       // The neighbours in F' and not in G as a mask (v is in F: an absent neighbour is none).
-      const unsigned in_f1 = neighbour_mask(s, v, [&](int u) {
-        return static_cast<unsigned>(s.seg[u] == fp) & (static_cast<unsigned>(s.in_g.contains(u)) ^ 1u);
-      });
+      const unsigned in_f1 = neighbour_mask(s, v, in_f1_not_g);
       for_each_in_mask(s, v, in_f1, [&](int u, int) {
         if (s.criterion2(pf, u)) s.in_g.insert(u), g.push_back(u);
       });
@@ -106,10 +108,8 @@ ExpandStats expand_segment(State& s, int32_t f, const std::vector<int32_t>& fron
       }
       bool touches_f2 = false;
       const int v = g[h];
-      // The neighbours in F' and not in G, found without a branch per neighbour.
-      const unsigned in_f1 = neighbour_mask(s, v, [&](int u) {
-        return (s.seg[u] == fp) & !s.in_g.contains(u);
-      });
+      // The neighbours in F' and not in G (v is in G: an absent neighbour is none).
+      const unsigned in_f1 = neighbour_mask(s, v, in_f1_not_g);
       for_each_in_mask(s, v, in_f1, [&](int u, int) {
         if (s.failed2.contains(u)) {
           touches_f2 = true;  // failed (2) before
