@@ -238,12 +238,11 @@ GrowExpandTimes grow_and_expand(State& s, const Exec& exec, void (*finish)(void*
   struct Ctx {
     State* s;
     GrowLog* log;
-    bool only_publisher;  // unused by the blocks: run_blocks gets one block then
     bool late_start_rule;  // kAuto: block 1 stays out when it starts late
     clock_type::time_point t0, finish_start;
     void (*finish)(void*);
     void* finish_ctx;
-  } ctx{&s, &log, only_publisher, schedule == GrowSchedule::kAuto, t0, t0, finish, finish_ctx};
+  } ctx{&s, &log, schedule == GrowSchedule::kAuto, t0, t0, finish, finish_ctx};
   // Block 0 (the calling thread, under TBB) publishes and expands, then runs `finish`: the
   // labels and ExpandSegment's state stay in its caches, as in the plain loop. Block 1 grows
   // on the second thread from when that is free; until then block 0 grows what it needs.
