@@ -197,23 +197,11 @@ void run_pca_row_block(const PcaRowArgs& a, int r0, int r1) {
     fast_words[0] = 0;
     fast_words[words - 1] = 0;
     // The row as the lane loop reads it (its reach words are filled next).
-    PcaLaneRow row;
-    row.x = X;
-    row.y = Y;
-    row.z = Z;
-    row.stride = stride;
-    row.pad = kPad;
-    row.lrow = lrow;
-    row.half = half;
-    row.window = w;
-    row.cols = cols;
-    row.reach = reach;
-    row.fast = fast_words;
-    row.rstride = rstride;
-    row.row_i = static_cast<size_t>(r) * cols;
-    row.prm = prm;
-    row.normal = a.normal;
-    row.planarity = a.planarity;
+    const PcaLaneRow row{.x = X, .y = Y, .z = Z, .stride = stride, .pad = kPad, .lrow = lrow,
+                         .half = half, .window = w, .cols = cols, .fast = fast_words,
+                         .reach = reach, .rstride = rstride,
+                         .row_i = static_cast<size_t>(r) * cols, .prm = prm,
+                         .normal = a.normal, .planarity = a.planarity};
     // The other columns, found by their clear fast bits (a fully connected column needs no
     // reach words: the lane loop reads its fast bit): 8 at a time in AVX-512 lanes where the
     // CPU has them, else one by one.
