@@ -7,7 +7,9 @@
 // (docs/kernels.md lists the bars and the numbers measured here).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -372,6 +374,75 @@ void run_spin_blocks(benchmark::State& state, Backend backend, int size_index, b
   state.counters["blocks"] = blocks;
 }
 
+/// The median of v (v reordered).
+double median_of(std::vector<double>& v) {
+  if (v.empty()) return 0.0;
+  const size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<ptrdiff_t>(mid), v.end());
+  return v[mid];
+}
+
+/// The two normals bars (TBB at least 1.7x serial, within 3x of memcpy) from interleaved
+/// calls: every iteration times normals_triangle_reused on Serial, on TBB and memcpy_14B/serial
+/// back to back (the order reversed every other iteration; each timed call right after an
+/// untimed one of its own, so its data is as warm as in the separate rows), so each ratio
+/// compares calls made within a millisecond of each other. This VM's speed changes over
+/// seconds, and not alike for one CPU and for two: in one process, repetition by repetition,
+/// serial 181x361 ran either ~82 or ~110 us and TBB either ~50 or ~60 us, the two switching
+/// independently (docs/kernels.md). The separate rows, seconds to minutes apart, mix those
+/// states in their ratios; each iteration here takes its ratio in one. Counters are medians
+/// over the iterations: `speedup` = serial / TBB time of the same iteration, `per_memcpy` =
+/// TBB / memcpy time, and the three times (`serial_us`, `tbb_us`, `memcpy_us`). The outputs
+/// are two Normals kept across iterations (as the reused row), checked equal before timing.
+void run_paired_normals(benchmark::State& state, int size_index) {
+  const BenchScene& b = scene(size_index);
+  const Exec serial{Backend::Serial, 1}, tbb{Backend::Tbb, kThreads};
+  const NormalParams prm = method(NormalMethod::Triangle);
+  Normals out_serial, out_tbb;
+  estimate_normals_into(serial, b.scan, b.mesh, prm, out_serial);
+  estimate_normals_into(tbb, b.scan, b.mesh, prm, out_tbb);
+  if (bytes_of(out_serial) != bytes_of(out_tbb)) {
+    state.SkipWithError("TBB normals differ from the Serial back-end");
+    return;
+  }
+  const size_t bytes = 14 * b.scan.size();
+  std::vector<uint8_t> src(bytes, 1), dst(bytes, 0);
+  std::memcpy(dst.data(), src.data(), bytes);
+  using Clock = std::chrono::steady_clock;
+  auto micros = [](auto&& call) {  // a warm-up call, then the timed one (as in the separate
+    call();                         // rows, where every call follows one of its own)
+    benchmark::ClobberMemory();
+    const Clock::time_point t0 = Clock::now();
+    call();
+    benchmark::ClobberMemory();
+    return std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+  };
+  auto run_serial = [&] { estimate_normals_into(serial, b.scan, b.mesh, prm, out_serial); };
+  auto run_tbb = [&] { estimate_normals_into(tbb, b.scan, b.mesh, prm, out_tbb); };
+  auto run_memcpy = [&] { std::memcpy(dst.data(), src.data(), bytes); };
+  std::vector<double> t_serial, t_tbb, t_memcpy, speedup, per_memcpy;
+  bool reverse = false;
+  for (auto _ : state) {
+    double ts, tt, tm;
+    if (!reverse) {
+      ts = micros(run_serial), tt = micros(run_tbb), tm = micros(run_memcpy);
+    } else {
+      tm = micros(run_memcpy), tt = micros(run_tbb), ts = micros(run_serial);
+    }
+    reverse = !reverse;
+    t_serial.push_back(ts), t_tbb.push_back(tt), t_memcpy.push_back(tm);
+    speedup.push_back(ts / tt), per_memcpy.push_back(tt / tm);
+    state.SetIterationTime(1e-6 * (ts + tt + tm));  // the timed calls only
+  }
+  benchmark::DoNotOptimize(out_serial.n.data());
+  benchmark::DoNotOptimize(out_tbb.n.data());
+  state.counters["speedup"] = median_of(speedup);
+  state.counters["per_memcpy"] = median_of(per_memcpy);
+  state.counters["serial_us"] = median_of(t_serial);
+  state.counters["tbb_us"] = median_of(t_tbb);
+  state.counters["memcpy_us"] = median_of(t_memcpy);
+}
+
 void register_all() {
   std::vector<Backend> backends = {Backend::Serial, Backend::Tbb, Backend::OpenMP};
   if (vulkan_available()) backends.push_back(Backend::Vulkan);  // lavapipe here
@@ -394,6 +465,9 @@ void register_all() {
         })->UseRealTime()->Unit(benchmark::kMicrosecond);
       }
     }
+    benchmark::RegisterBenchmark(("paired_normals_triangle/" + size).c_str(),
+                                 [si](benchmark::State& st) { run_paired_normals(st, si); })
+        ->UseManualTime()->Unit(benchmark::kMicrosecond);
     for (size_t bpp : {size_t(12), size_t(14)}) {
       for (bool par : {false, true}) {
         const std::string name = "memcpy_" + std::to_string(bpp) + "B/" +
