@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "host/bench/run_bench.hpp"
 #include "host/core/plane.hpp"
 #include "host/vk/available.hpp"
 #include "kernels/grid_loop.hpp"
@@ -374,14 +375,6 @@ void run_spin_blocks(benchmark::State& state, Backend backend, int size_index, b
   state.counters["blocks"] = blocks;
 }
 
-/// The median of v (v reordered).
-double median_of(std::vector<double>& v) {
-  if (v.empty()) return 0.0;
-  const size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<ptrdiff_t>(mid), v.end());
-  return v[mid];
-}
-
 /// The two normals bars (TBB at least 1.7x serial, within 3x of memcpy) from interleaved
 /// calls: every iteration times normals_triangle_reused on Serial, on TBB and memcpy_14B/serial
 /// back to back (the order reversed every other iteration; each timed call right after an
@@ -436,11 +429,11 @@ void run_paired_normals(benchmark::State& state, int size_index) {
   }
   benchmark::DoNotOptimize(out_serial.n.data());
   benchmark::DoNotOptimize(out_tbb.n.data());
-  state.counters["speedup"] = median_of(speedup);
-  state.counters["per_memcpy"] = median_of(per_memcpy);
-  state.counters["serial_us"] = median_of(t_serial);
-  state.counters["tbb_us"] = median_of(t_tbb);
-  state.counters["memcpy_us"] = median_of(t_memcpy);
+  state.counters["speedup"] = bench::median(speedup);
+  state.counters["per_memcpy"] = bench::median(per_memcpy);
+  state.counters["serial_us"] = bench::median(t_serial);
+  state.counters["tbb_us"] = bench::median(t_tbb);
+  state.counters["memcpy_us"] = bench::median(t_memcpy);
 }
 
 void register_all() {

@@ -19,12 +19,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 std::string read_loadavg() {
   std::ifstream in("/proc/loadavg");
   std::string a, b, c;
@@ -47,6 +41,12 @@ void perturb(StageOutput& out) {
 }
 
 }  // namespace
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
 
 std::vector<Backend> available_backends() {
   std::vector<Backend> b = {Backend::Serial, Backend::Tbb, Backend::OpenMP};

@@ -47,6 +47,10 @@ struct BenchReport {
   size_t mismatches = 0;
 };
 
+/// The median of v (the mean of the two middle values when v has an even count; v not empty).
+/// Also bench_kernels' (bench/kernels_bench.cpp).
+double median(std::vector<double> v);
+
 /// The back-ends to run: serial, tbb, openmp, and vulkan when vulkan_available().
 std::vector<Backend> available_backends();
 
