@@ -214,7 +214,7 @@ void main() {
   if (!all_finite(load_point(i))) {
     n = vec3(nan_value(), nan_value(), nan_value());
     pl = nan_value();
-  } else if (prm.method == DUALMAP_NORMALS_PCA) {
+  } else if (DUALMAP_VARIANT == DUALMAP_NORMALS_PCA) {  // = prm.method
     normal_pca(r, c, n, pl);
   } else {
     normal_triangle(r, c, n, pl);

@@ -2,7 +2,8 @@
 // Kernel "octree_keys": GLSL twin of kernels/octree_keys_element.hpp (coord_to_key,
 // point_to_key, key_to_coord, spread_bits3, morton_encode, point_code, segment_cells,
 // ray_cells), line by line, with the same float / double mix as liboctomap. Needs the
-// shaderFloat64 and shaderInt64 device features. Three modes (push constant `mode`):
+// shaderFloat64 and shaderInt64 device features. Three modes (push constant `mode`, also the
+// pipeline's DUALMAP_VARIANT, which main() branches on):
 //   POINT_CODES: codes[i] = point_code(points[i])
 //   RAY_COUNT:   counts[i] = crossed cells of ray i, codes[i] = its occupied cell, flags[i]
 //   RAY_WRITE:   cells[offsets[i] .. offsets[i+1]) = the crossed cells of ray i
@@ -171,9 +172,9 @@ vec3 ray_origin(uint i) {
 void main() {
   const uint i = DUALMAP_ITEM_INDEX();
   if (i >= push.p.count) return;
-  if (push.mode == DUALMAP_OCTREE_POINT_CODES) {
+  if (DUALMAP_VARIANT == DUALMAP_OCTREE_POINT_CODES) {  // = push.mode
     codes[i] = point_code(load3(i));
-  } else if (push.mode == DUALMAP_OCTREE_RAY_COUNT) {
+  } else if (DUALMAP_VARIANT == DUALMAP_OCTREE_RAY_COUNT) {
     const RayOutcome r = ray_cells(ray_origin(i), load3(i), 0u, 0u);
     offsets[i] = uint64_t(r.free_count);
     codes[i] = r.occupied;

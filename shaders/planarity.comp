@@ -2,9 +2,10 @@
 // Kernel "planarity": Cupec's criteria (2) and (3) per vertex. GLSL twin of
 // kernels/planarity_element.hpp (plane_signed_distance, plane_pass_bits, plane_accepts,
 // own_plane_pass_at, label_by_adjacent_planes_at, classify_planar_at), line by line.
-// push.mode picks the entry point (DUALMAP_PLANARITY_*). The uint8_t outputs (pass bits,
-// classes) and Mesh::nbr are bytes packed 4 per uint (byte k of word i = vertex 4i+k): one
-// invocation per 4 vertices; labels are one int per vertex.
+// The mode (DUALMAP_PLANARITY_*: push.mode, also the pipeline's DUALMAP_VARIANT, which main()
+// branches on) picks the entry point. The uint8_t outputs (pass bits, classes) and Mesh::nbr
+// are bytes packed 4 per uint (byte k of word i = vertex 4i+k): one invocation per 4
+// vertices; labels are one int per vertex.
 #extension GL_GOOGLE_include_directive : require
 #include "shared.h"
 
@@ -94,7 +95,7 @@ uint classify_planar_at(uint i) {
 void main() {
   const uint item = DUALMAP_ITEM_INDEX();
   const uint n = push.p.rows * push.p.cols;
-  if (push.mode == DUALMAP_PLANARITY_RELABEL) {
+  if (DUALMAP_VARIANT == DUALMAP_PLANARITY_RELABEL) {  // = push.mode
     if (item >= n) return;
     out_label[item] = label_by_adjacent_planes_at(item / push.p.cols, item % push.p.cols);
     return;
@@ -104,7 +105,7 @@ void main() {
   for (uint k = 0u; k < 4u; ++k) {
     const uint i = 4u * item + k;
     if (i >= n) break;
-    const uint v = push.mode == DUALMAP_PLANARITY_OWN_PASS ? own_plane_pass_at(i)
+    const uint v = DUALMAP_VARIANT == DUALMAP_PLANARITY_OWN_PASS ? own_plane_pass_at(i)
                                                            : classify_planar_at(i);
     packed |= v << (8u * k);
   }

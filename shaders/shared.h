@@ -16,6 +16,14 @@ using uint = uint32_t;
 #ifndef __cplusplus
 #define DUALMAP_ITEM_INDEX() \
   (gl_GlobalInvocationID.y * (gl_NumWorkGroups.x * DUALMAP_WORKGROUP_SIZE) + gl_GlobalInvocationID.x)
+
+// GLSL: specialisation constant 0, the mode of a shader that has several (normals:
+// NormalParamsGpu::method; planarity, octree_keys: their push constants' `mode`). The host
+// passes the same value as the pipeline's variant (kernels/vulkan/dispatch.hpp) and the
+// shaders branch on this constant, not on the push constant, so the driver drops the other
+// modes' code when it builds the pipeline: on lavapipe, octree_keys' point codes ran 5x and
+// the Triangle normals 1.7x slower with the unused modes' loops and arrays beside them.
+layout(constant_id = 0) const uint DUALMAP_VARIANT = 0u;
 #endif
 
 // Push constants of the Vulkan layer's own test kernel (shaders/vk_saxpy.comp):

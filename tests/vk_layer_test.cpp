@@ -106,6 +106,31 @@ TEST(VkLayer, PassesOfOneSubmissionSeeEachOthersWrites) {
   EXPECT_EQ(y, want);
 }
 
+TEST(VkLayer, PipelinesAreSpecialisedPerVariant) {
+  SKIP_WITHOUT_VULKAN();
+  // vk_variant.comp writes its specialisation constant: each variant gets a pipeline of its
+  // own (built once, then reused), alone and as passes of one submission.
+  const size_t n = 300;
+  const gpu::VkSaxpyPush push{static_cast<uint32_t>(n), 0.0f};
+  std::vector<float> y(n, -1.0f);
+  const vulkan::Binding b[] = {vulkan::in_out(y)};
+  for (uint32_t variant : {0u, 3u, 7u, 3u, 0u}) {
+    vulkan::dispatch("vk_variant", b, &push, sizeof push, n, variant);
+    ASSERT_EQ(y, std::vector<float>(n, static_cast<float>(variant))) << "variant " << variant;
+  }
+  vk::Context& ctx = vk::context();
+  EXPECT_EQ(&ctx.pipeline("vk_variant", 1, sizeof push, 3),
+            &ctx.pipeline("vk_variant", 1, sizeof push, 3));
+  EXPECT_NE(&ctx.pipeline("vk_variant", 1, sizeof push, 3),
+            &ctx.pipeline("vk_variant", 1, sizeof push, 7));
+  EXPECT_EQ(ctx.pipeline("vk_variant", 1, sizeof push, 7).variant(), 7u);
+  const gpu::VkSaxpyPush half{static_cast<uint32_t>(n / 2), 0.0f};
+  const vulkan::Pass passes[] = {{"vk_variant", &push, sizeof push, n, 5},
+                                 {"vk_variant", &half, sizeof half, n / 2, 9}};
+  vulkan::dispatch_passes(passes, b);
+  for (size_t i = 0; i < n; ++i) ASSERT_EQ(y[i], i < n / 2 ? 9.0f : 5.0f) << "i=" << i;
+}
+
 TEST(VkLayer, AcosMatchesTheCppLibrary) {
   SKIP_WITHOUT_VULKAN();
   // Every 10^-5 of [-1, 1] plus the end points: within 1 ulp of std::acos (measured max 1 ulp;

@@ -9,14 +9,14 @@ namespace dualmap::vk {
 Context::Context() = default;
 
 ComputePipeline& Context::pipeline(const std::string& shader, uint32_t storage_buffers,
-                                   uint32_t push_bytes) {
-  const std::string key =
-      shader + "/" + std::to_string(storage_buffers) + "/" + std::to_string(push_bytes);
+                                   uint32_t push_bytes, uint32_t variant) {
+  const std::string key = shader + "/" + std::to_string(storage_buffers) + "/" +
+                          std::to_string(push_bytes) + "/" + std::to_string(variant);
   auto it = pipelines_.find(key);
   if (it == pipelines_.end())
     it = pipelines_
              .emplace(key, std::make_unique<ComputePipeline>(device, shader, storage_buffers,
-                                                             push_bytes))
+                                                             push_bytes, variant))
              .first;
   return *it->second;
 }

@@ -21,11 +21,11 @@ class Context {
  public:
   Context();  ///< throws dualmap::Error("vulkan", ...) when there is no device
 
-  /// The cached pipeline of `shader` with that many bindings and push bytes, built on first
-  /// use. Throws dualmap::Error("vulkan", ...) when the shader is unknown or declares more
-  /// bindings.
+  /// The cached pipeline of `shader` with that many bindings and push bytes, specialised to
+  /// `variant` (ComputePipeline), built on first use. Throws dualmap::Error("vulkan", ...) when
+  /// the shader is unknown or declares more bindings.
   ComputePipeline& pipeline(const std::string& shader, uint32_t storage_buffers,
-                            uint32_t push_bytes);
+                            uint32_t push_bytes, uint32_t variant = 0);
   /// Storage buffer number `slot`, holding at least `bytes`: reused while big enough, replaced
   /// by a bigger one otherwise (buffers persist until release_buffers()).
   Buffer& slot(size_t slot, size_t bytes);
@@ -42,7 +42,8 @@ class Context {
   std::mutex mutex;
 
  private:
-  std::map<std::string, std::unique_ptr<ComputePipeline>> pipelines_;  // by shader/bindings/push
+  // By shader / bindings / push bytes / variant.
+  std::map<std::string, std::unique_ptr<ComputePipeline>> pipelines_;
   std::vector<std::unique_ptr<Buffer>> slots_;  // stable addresses while slots are added
 };
 

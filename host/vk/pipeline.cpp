@@ -29,9 +29,9 @@ uint32_t declared_bindings(const SpirvModule& m) {
 }  // namespace
 
 ComputePipeline::ComputePipeline(const Device& device, const std::string& name,
-                                 uint32_t storage_buffers, uint32_t push_bytes)
+                                 uint32_t storage_buffers, uint32_t push_bytes, uint32_t variant)
     : device_(device.handle()), name_(name), storage_buffers_(storage_buffers),
-      push_bytes_(push_bytes) {
+      push_bytes_(push_bytes), variant_(variant) {
   const SpirvModule spirv = spirv_module(name.c_str());
   if (!spirv.words)
     throw Error("vulkan", "no embedded shader '" + name + "' (shaders/" + name + ".comp)");
@@ -80,6 +80,13 @@ ComputePipeline::ComputePipeline(const Device& device, const std::string& name,
     cpci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
     cpci.stage.module = module;
     cpci.stage.pName = "main";
+    const VkSpecializationMapEntry variant_entry{0, 0, sizeof(uint32_t)};  // constant_id 0
+    VkSpecializationInfo specialization{};
+    specialization.mapEntryCount = 1;
+    specialization.pMapEntries = &variant_entry;
+    specialization.dataSize = sizeof variant_;
+    specialization.pData = &variant_;
+    cpci.stage.pSpecializationInfo = &specialization;
     cpci.layout = layout_;
     check(vkCreateComputePipelines(device_, VK_NULL_HANDLE, 1, &cpci, nullptr, &pipeline_),
           ("vkCreateComputePipelines(" + name + ")").c_str());

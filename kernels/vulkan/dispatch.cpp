@@ -33,8 +33,8 @@ void group_grid(const vk::Device& device, const char* shader, size_t n_items, ui
 }  // namespace
 
 DispatchTiming dispatch(const char* shader, std::span<const Binding> buffers, const void* push,
-                        size_t push_size, size_t n_items) {
-  const Pass pass{shader, push, push_size, n_items};
+                        size_t push_size, size_t n_items, uint32_t variant) {
+  const Pass pass{shader, push, push_size, n_items, variant};
   return dispatch_passes(std::span<const Pass>(&pass, 1), buffers);
 }
 
@@ -72,7 +72,7 @@ DispatchTiming dispatch_passes(std::span<const Pass> passes, std::span<const Bin
     uint32_t gx = 0, gy = 0;
     group_grid(ctx.device, p.shader, p.n_items, gx, gy);
     vk::ComputePipeline& pipeline = ctx.pipeline(p.shader, static_cast<uint32_t>(buffers.size()),
-                                                 static_cast<uint32_t>(p.push_size));
+                                                 static_cast<uint32_t>(p.push_size), p.variant);
     pipeline.bind(bound);
     if (!first) {
       VkMemoryBarrier between{};

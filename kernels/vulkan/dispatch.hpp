@@ -42,11 +42,12 @@ struct DispatchTiming {
   double total_ms = 0;   ///< host time: upload + record + submit + wait + download
 };
 
-/// Runs shader `shader` (shaders/<shader>.comp) over `n_items` items. Throws
+/// Runs shader `shader` (shaders/<shader>.comp) over `n_items` items, its pipeline
+/// specialised to `variant` (DUALMAP_VARIANT of shaders/shared.h). Throws
 /// dualmap::Error("vulkan", ...) when there is no device, the shader is unknown, n_items
 /// exceeds the device's grid, or a Vulkan call fails. n_items == 0 does nothing.
 DispatchTiming dispatch(const char* shader, std::span<const Binding> buffers, const void* push,
-                        size_t push_size, size_t n_items);
+                        size_t push_size, size_t n_items, uint32_t variant = 0);
 
 /// One dispatch of a multi-pass submission.
 struct Pass {
@@ -54,6 +55,7 @@ struct Pass {
   const void* push;
   size_t push_size;
   size_t n_items;  ///< 0: the pass is skipped
+  uint32_t variant = 0;  ///< the pipeline's DUALMAP_VARIANT (see dispatch())
 };
 
 /// Runs `passes` in order in one submission over the same buffers (every pass sees bindings

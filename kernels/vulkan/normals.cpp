@@ -11,7 +11,7 @@ Normals estimate_normals(const Scan& scan, const Mesh& mesh, const gpu::NormalPa
   out.planarity.assign(scan.size(), 0.0f);
   const Binding buffers[] = {input(scan.xyz), input(mesh.tri), input(mesh.nbr), output(out.n),
                              output(out.planarity)};
-  dispatch("normals", buffers, &prm, sizeof prm, scan.size());
+  dispatch("normals", buffers, &prm, sizeof prm, scan.size(), prm.method);
   return out;
 }
 

@@ -60,7 +60,7 @@ RayPass run_rays(const OctreeKeyParams& p, const Rays& rays, int threads) {
   const gpu::OctreeKeysPush count = make_push(p, &rays, DUALMAP_OCTREE_RAY_COUNT);
   const Binding count_buffers[] = {in_floats(rays.ends, 3 * n), origins, output(r.occupied),
                                    output(r.offsets), kUnused, output(r.flags)};
-  dispatch("octree_keys", count_buffers, &count, sizeof count, n);
+  dispatch("octree_keys", count_buffers, &count, sizeof count, n, count.mode);
   r.offsets[n] = 0;
   const uint64_t total = exclusive_scan(Exec{Backend::Tbb, threads}, r.offsets);
   r.cells.resize(total);
@@ -89,7 +89,7 @@ RayPass run_rays(const OctreeKeyParams& p, const Rays& rays, int threads) {
       const Binding write_buffers[] = {
           in_floats(rays.ends + 3 * i0, 3 * (i1 - i0)), chunk_origins, kUnused, input(off),
           {r.cells.data() + first, off.back() * sizeof(uint64_t), Access::Out}, kUnused};
-      dispatch("octree_keys", write_buffers, &write, sizeof write, i1 - i0);
+      dispatch("octree_keys", write_buffers, &write, sizeof write, i1 - i0, write.mode);
     }
     i0 = i1;
   }
@@ -106,7 +106,7 @@ void point_codes(const OctreeKeyParams& p, const float* xyz, size_t n, uint64_t*
   const gpu::OctreeKeysPush push = make_push(p, nullptr, DUALMAP_OCTREE_POINT_CODES);
   const Binding buffers[] = {in_floats(xyz, 3 * n), kUnused, {codes, n * sizeof(uint64_t), Access::Out},
                              kUnused, kUnused, kUnused};
-  dispatch("octree_keys", buffers, &push, sizeof push, n);
+  dispatch("octree_keys", buffers, &push, sizeof push, n, push.mode);
 }
 
 std::vector<uint64_t> ray_cells_compacted(const OctreeKeyParams& p, const Rays& rays, int threads,

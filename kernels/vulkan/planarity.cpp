@@ -26,7 +26,7 @@ std::vector<uint8_t> planarity_bytes(uint32_t mode, const Scan& scan, const floa
   const Binding buffers[] = {input(scan.xyz), in_floats(normals, 3 * scan.size()), input(label),
                              input(planes), kUnused, output(out), kUnused};
   // One invocation per 4 vertices: the shader writes the bytes as packed uints.
-  dispatch("planarity", buffers, &push, sizeof push, (scan.size() + 3) / 4);
+  dispatch("planarity", buffers, &push, sizeof push, (scan.size() + 3) / 4, push.mode);
   return out;
 }
 
@@ -41,7 +41,7 @@ std::vector<int32_t> label_by_adjacent_planes(const Scan& scan, const Mesh& mesh
   push.mode = DUALMAP_PLANARITY_RELABEL;
   const Binding buffers[] = {input(scan.xyz), in_floats(normals, 3 * scan.size()), input(label),
                              input(planes), input(mesh.nbr), kUnused, output(out)};
-  dispatch("planarity", buffers, &push, sizeof push, scan.size());
+  dispatch("planarity", buffers, &push, sizeof push, scan.size(), push.mode);
   return out;
 }
 
