@@ -1,7 +1,8 @@
 #version 450
 // Kernel "normals": per-vertex normal and planarity. GLSL twin of kernels/normals_element.hpp
-// (cell_triangle_cross, orient_toward, max_of, triangle_weight, triangle_weight_add,
-// triangle_six_sum, normal_from_sums, cell_share, normal_triangle, normal_pca, normal_at), line by line;
+// (orient_toward, max_of, triangle_weight, triangle_weight_add, triangle_six_sum,
+// normal_from_sums, normal_triangle, normal_pca, normal_at), line by line, except that
+// cell_triangle_cross and cell_share are cell_share_of over points loaded once per vertex;
 // the eigen-solver is shaders/eigen3.glsl. Mesh::tri / Mesh::nbr bytes arrive packed 4 per
 // uint (byte k of word i = vertex 4i+k).
 #extension GL_GOOGLE_include_directive : require
@@ -24,17 +25,6 @@ const uint kMeshTriLower = 2u;
 vec3 load_point(uint i) { return vec3(xyz[3u * i], xyz[3u * i + 1u], xyz[3u * i + 2u]); }
 uint tri_at(uint i) { return (tri_words[i >> 2u] >> ((i & 3u) * 8u)) & 0xffu; }
 uint nbr_at(uint i) { return (nbr_words[i >> 2u] >> ((i & 3u) * 8u)) & 0xffu; }
-
-vec3 cell_triangle_cross(uint cols, uint r, uint c, bool upper) {
-  const vec3 a = load_point(r * cols + c);
-  const vec3 d = load_point((r + 1u) * cols + c + 1u);
-  if (upper) {
-    const vec3 b = load_point(r * cols + c + 1u);
-    return cross3(b - a, d - a);
-  }
-  const vec3 b = load_point((r + 1u) * cols + c);
-  return cross3(d - a, b - a);
-}
 
 vec3 orient_toward(vec3 n, vec3 p, vec3 origin) {
   return dot3(n, origin - p) < 0.0 ? -n : n;
@@ -85,21 +75,48 @@ void normal_from_sums(TriangleWeight s, vec3 p, vec3 origin, out vec3 n_out,
   planarity_out = ok ? pl : nan_value();
 }
 
-TriangleWeight cell_share(int cr, int cc, bool upper) {
-  const TriangleWeight none = TriangleWeight(vec3(0.0, 0.0, 0.0), 0.0);
-  if (cr < 0 || cc < 0 || uint(cr) + 1u >= prm.rows || uint(cc) + 1u >= prm.cols) return none;
-  const uint flag = upper ? kMeshTriUpper : kMeshTriLower;
-  const bool valid = (tri_at(uint(cr) * prm.cols + uint(cc)) & flag) != 0u;
-  return triangle_weight(cell_triangle_cross(prm.cols, uint(cr), uint(cc), upper), valid);
+// cell_share, in two steps so that normal_triangle loads each point and flag byte once (7
+// points and 4 flags instead of 19 and 6: lavapipe does not merge repeated buffer loads, and
+// loads dominate its time). cell_flags is 0 where cell_share returns `none`; a clear flag
+// gives triangle_weight(t, false) = (+0, +0, +0), +0: the bits of `none`.
+uint cell_flags(int cr, int cc) {
+  if (cr < 0 || cc < 0 || uint(cr) + 1u >= prm.rows || uint(cc) + 1u >= prm.cols) return 0u;
+  return tri_at(uint(cr) * prm.cols + uint(cc));
 }
 
-void normal_triangle(uint r, uint c, out vec3 n_out, out float planarity_out) {
+// cell_triangle_cross from the cell's corners p00 (cr, cc), p01 (cr, cc + 1), p10 (cr + 1, cc),
+// p11 (cr + 1, cc + 1): the same operands, so the same bits.
+TriangleWeight cell_share_of(uint flags, bool upper, vec3 p00, vec3 p01, vec3 p10, vec3 p11) {
+  const uint flag = upper ? kMeshTriUpper : kMeshTriLower;
+  const bool valid = (flags & flag) != 0u;
+  if (upper) return triangle_weight(cross3(p01 - p00, p11 - p00), valid);
+  return triangle_weight(cross3(p11 - p00, p10 - p00), valid);
+}
+
+// Point (r, c), zero outside the grid (then only read by cells whose flags are 0).
+vec3 point_or_zero(int r, int c) {
+  if (r < 0 || c < 0 || uint(r) >= prm.rows || uint(c) >= prm.cols) return vec3(0.0, 0.0, 0.0);
+  return load_point(uint(r) * prm.cols + uint(c));
+}
+
+// p = point (r, c), already loaded by main().
+void normal_triangle(uint r, uint c, vec3 p, out vec3 n_out, out float planarity_out) {
   const int ir = int(r), ic = int(c);
+  // q_ab = point (r + a, c + b), a, b in {m = -1, 0, p = +1}; (r - 1, c + 1) and (r + 1, c - 1)
+  // belong to no incident triangle.
+  const vec3 q_mm = point_or_zero(ir - 1, ic - 1), q_m0 = point_or_zero(ir - 1, ic);
+  const vec3 q_0m = point_or_zero(ir, ic - 1), q_0p = point_or_zero(ir, ic + 1);
+  const vec3 q_p0 = point_or_zero(ir + 1, ic), q_pp = point_or_zero(ir + 1, ic + 1);
+  const vec3 unused = vec3(0.0, 0.0, 0.0);
+  const uint f_here = cell_flags(ir, ic), f_left = cell_flags(ir, ic - 1);
+  const uint f_up = cell_flags(ir - 1, ic), f_diag = cell_flags(ir - 1, ic - 1);
   const TriangleWeight s = triangle_six_sum(
-      cell_share(ir, ic, true), cell_share(ir, ic, false), cell_share(ir, ic - 1, true),
-      cell_share(ir - 1, ic, false), cell_share(ir - 1, ic - 1, true),
-      cell_share(ir - 1, ic - 1, false));
-  const vec3 p = load_point(r * prm.cols + c);
+      cell_share_of(f_here, true, p, q_0p, q_p0, q_pp),
+      cell_share_of(f_here, false, p, q_0p, q_p0, q_pp),
+      cell_share_of(f_left, true, q_0m, p, unused, q_p0),
+      cell_share_of(f_up, false, q_m0, unused, p, q_0p),
+      cell_share_of(f_diag, true, q_mm, q_m0, q_0m, p),
+      cell_share_of(f_diag, false, q_mm, q_m0, q_0m, p));
   normal_from_sums(s, p, vec3(prm.origin_x, prm.origin_y, prm.origin_z), n_out, planarity_out);
 }
 
@@ -211,13 +228,14 @@ void main() {
   const uint r = i / prm.cols, c = i % prm.cols;
   vec3 n;
   float pl;
-  if (!all_finite(load_point(i))) {
+  const vec3 p = load_point(i);
+  if (!all_finite(p)) {
     n = vec3(nan_value(), nan_value(), nan_value());
     pl = nan_value();
   } else if (DUALMAP_VARIANT == DUALMAP_NORMALS_PCA) {  // = prm.method
     normal_pca(r, c, n, pl);
   } else {
-    normal_triangle(r, c, n, pl);
+    normal_triangle(r, c, p, n, pl);
   }
   normal[3u * i] = n.x;
   normal[3u * i + 1u] = n.y;
