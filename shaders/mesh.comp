@@ -82,9 +82,28 @@ void main() {
   const uint n = prm.rows * prm.cols;
   if (4u * word >= n) return;
   uint packed = 0u;
-  for (uint k = 0u; k < 4u; ++k) {
-    const uint i = 4u * word + k;
-    if (i < n) packed |= mesh_cell_flags(i / prm.cols, i % prm.cols) << (8u * k);
+  const uint r = (4u * word) / prm.cols, c0 = (4u * word) % prm.cols;
+  if (r + 1u < prm.rows && c0 + 4u < prm.cols) {
+    // The usual word: four cells of one row that all have a right and a lower neighbour. Their
+    // 10 corners and vertex limits are loaded and computed once (mesh_cell_flags would take 16
+    // and 16: lavapipe does not merge repeated buffer loads); the same operands, the same bits.
+    const vec3 origin = vec3(prm.origin_x, prm.origin_y, prm.origin_z);
+    vec3 top[5], bot[5];
+    float l_top[5], l_bot[5];
+    for (uint k = 0u; k < 5u; ++k) {
+      top[k] = load_point(r * prm.cols + c0 + k);
+      bot[k] = load_point((r + 1u) * prm.cols + c0 + k);
+      l_top[k] = mesh_vertex_limit(top[k], origin);
+      l_bot[k] = mesh_vertex_limit(bot[k], origin);
+    }
+    for (uint k = 0u; k < 4u; ++k)
+      packed |= mesh_cell_eval(top[k], top[k + 1u], bot[k], bot[k + 1u], l_top[k], l_top[k + 1u],
+                               l_bot[k], l_bot[k + 1u], origin) << (8u * k);
+  } else {
+    for (uint k = 0u; k < 4u; ++k) {
+      const uint i = 4u * word + k;
+      if (i < n) packed |= mesh_cell_flags(i / prm.cols, i % prm.cols) << (8u * k);
+    }
   }
   tri_words[word] = packed;
 }

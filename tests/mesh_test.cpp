@@ -3,6 +3,8 @@
 // hard inputs.
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "host/core/error.hpp"
 #include "kernel_scenes.hpp"
 #include "kernels/mesh.hpp"
@@ -138,6 +140,34 @@ TEST_P(MeshBackends, LargeGridEqualsSerial) {
     const Mesh m = build_mesh(Exec{GetParam(), threads}, s);
     EXPECT_EQ(m.tri, ref.tri);
     EXPECT_EQ(m.nbr, ref.nbr);
+  }
+}
+
+TEST_P(MeshBackends, EveryCornerKeepsItsOwnEdgeLimit) {
+  DUALMAP_SKIP_UNAVAILABLE(GetParam());
+  // Ranges drawn at random in [4, 6] m, an edge limit of 0.2 x range (0.8 .. 1.2 m) against
+  // edges of 0 .. 2 m, and no view test: about half the edges pass, each decided by the
+  // smaller limit of its two corners, so a back-end that pairs a corner with another's limit
+  // (or point) gets other flags. 37 x 61: the rows end in every phase of 4-cell words.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> range(4.0, 6.0);
+  const Scan s = scenes::cast_scan(37, 61, 0.01, 0.01,
+                                   [&](const Eigen::Vector3d&, int* label) {
+                                     *label = 1;
+                                     return range(rng);
+                                   });
+  MeshParams p;
+  p.max_edge = 0.0f;
+  p.max_edge_rel = 0.2f;
+  p.min_cos_view = 0.0f;
+  const Mesh ref = build_mesh(Exec{Backend::Serial, 1}, s, p);
+  const size_t triangles = 2 * static_cast<size_t>(36 * 60);
+  EXPECT_GT(ref.triangle_count(), triangles / 5);
+  EXPECT_LT(ref.triangle_count(), 4 * triangles / 5);
+  for (int threads : {1, 2}) {
+    const Mesh m = build_mesh(Exec{GetParam(), threads}, s, p);
+    EXPECT_EQ(m.tri, ref.tri) << "threads " << threads;
+    EXPECT_EQ(m.nbr, ref.nbr) << "threads " << threads;
   }
 }
 
