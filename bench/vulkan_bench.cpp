@@ -133,8 +133,8 @@ void BM_normals(benchmark::State& state, Backend b, NormalMethod method) {
   const Normals want = estimate_normals(Exec{Backend::Serial, 1}, s, mesh, p);
   const Normals got = estimate_normals(exec, s, mesh, p);
   const float d = std::max(max_diff(got.n, want.n), max_diff(got.planarity, want.planarity));
-  // 1e-4: the cross-back-end tolerance of tests/normals_test.cpp (measured here: PCA 1.2e-5 at
-  // 1024x2048, where near-equal eigenvalues amplify 1-ulp differences of cos/acos).
+  // 1e-4: stricter than the tests' kGpuNormalTol (5e-4, kernels/normals_compare.hpp), which
+  // allows for real GPUs' sqrt and division; lavapipe gives 0 here (docs/kernels.md).
   if (d < 0 || d > 1e-4f) return state.SkipWithError("normals differ from serial");
   run_timed(state, b, s.size(), [&] { benchmark::DoNotOptimize(estimate_normals(exec, s, mesh, p)); });
 }
@@ -170,10 +170,11 @@ void BM_ray_keys(benchmark::State& state, Backend b) {
   run_timed(state, b, s.size(), [&] { benchmark::DoNotOptimize(ray_keys(exec, grid, rays)); });
 }
 
-/// Ray keys at the two smaller sizes: at 480x640 the crossed cells (147 MB of codes at 0.1 m)
-/// exceed lavapipe's maxStorageBufferRange (128 MiB), and the write pass is not chunked yet.
+/// Ray keys up to 480x640, whose crossed cells (147 MB of codes at 0.1 m) exceed lavapipe's
+/// maxStorageBufferRange (128 MiB): the write pass runs in chunks of rays that fit one buffer
+/// (kernels/vulkan/octree_keys.cpp). 1024x2048 (~1.2 GB of cells) is left out.
 void ray_sizes(benchmark::internal::Benchmark* b) {
-  for (int k = 0; k < 2; ++k) b->Args({kSizes[k][0], kSizes[k][1]});
+  for (int k = 0; k < 3; ++k) b->Args({kSizes[k][0], kSizes[k][1]});
   b->Unit(benchmark::kMillisecond)->UseRealTime();
 }
 
