@@ -22,7 +22,7 @@ using uint = uint32_t;
 // passes the same value as the pipeline's variant (kernels/vulkan/dispatch.hpp) and the
 // shaders branch on this constant, not on the push constant, so the driver drops the other
 // modes' code when it builds the pipeline: on lavapipe, octree_keys' point codes ran 5x and
-// the Triangle normals 1.7x slower with the unused modes' loops and arrays beside them.
+// the Triangle normals 1.6-1.8x slower with the unused modes' loops and arrays beside them.
 layout(constant_id = 0) const uint DUALMAP_VARIANT = 0u;
 #endif
 
