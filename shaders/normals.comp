@@ -148,7 +148,25 @@ void pca_window_reach(uint r, uint c, out uint reach[DUALMAP_PCA_MAX_WINDOW]) {
     e[5][lr] = e5;
     reach[lr] = 0u;
   }
-  reach[half_w] = 1u << uint(half_w);
+  // Every window row an unbroken chain through the centre column and the centre column
+  // unbroken: the fixpoint below reaches every cell, so skip it (the CPU row loop's fast
+  // words, kernels/normals_pca_rows.cpp). The moves are the fixpoint's own: right from column
+  // lc needs e[0] at lc, left needs e[3] at lc, down from row lr needs e[2] at lr, up e[5].
+  const uint right_bits = (full >> 1u) & ~((1u << uint(half_w)) - 1u);  // half_w .. w - 2
+  const uint left_bits = ((1u << uint(half_w + 1)) - 1u) & ~1u;         // 1 .. half_w
+  const uint centre = 1u << uint(half_w);
+  bool all_reached = true;
+  for (int lr = 0; lr < w; ++lr) {
+    all_reached = all_reached && (e[0][lr] & right_bits) == right_bits &&
+                  (e[3][lr] & left_bits) == left_bits;
+    if (lr > half_w) all_reached = all_reached && (e[2][lr - 1] & centre) != 0u;
+    if (lr < half_w) all_reached = all_reached && (e[5][lr + 1] & centre) != 0u;
+  }
+  if (all_reached) {
+    for (int lr = 0; lr < w; ++lr) reach[lr] = full;
+    return;
+  }
+  reach[half_w] = centre;
   for (int sweep = 0; sweep < w * w; ++sweep) {
     bool changed = false;
     for (int lr = 0; lr < w; ++lr) {
