@@ -120,6 +120,17 @@ void normal_triangle(uint r, uint c, vec3 p, out vec3 n_out, out float planarity
   normal_from_sums(s, p, vec3(prm.origin_x, prm.origin_y, prm.origin_z), n_out, planarity_out);
 }
 
+// Bit k of 4 bytes of a word, byte b to bit b: ((word >> k) & 0x01010101) holds them at
+// bits 0, 8, 16, 24, and the product moves them to bits 24, 25, 26, 27 (the other partial
+// products land on distinct bits below 24 or above 31: no carries).
+uint byte_bits(uint word, uint k) { return (((word >> k) & 0x01010101u) * 0x01020408u) >> 24u; }
+
+// Bit lc = bit k of byte skip + lc of the 12 bytes w0, w1, w2, for the `full` window columns.
+uint row_edge_bits(uint w0, uint w1, uint w2, uint k, uint skip, uint full) {
+  const uint bits = byte_bits(w0, k) | (byte_bits(w1, k) << 4u) | (byte_bits(w2, k) << 8u);
+  return (bits >> skip) & full;
+}
+
 void pca_window_reach(uint r, uint c, out uint reach[DUALMAP_PCA_MAX_WINDOW]) {
   const int w = int(prm.window), half_w = int(prm.window / 2u);
   const uint full = (1u << uint(w)) - 1u;
@@ -127,7 +138,22 @@ void pca_window_reach(uint r, uint c, out uint reach[DUALMAP_PCA_MAX_WINDOW]) {
   for (int lr = 0; lr < w; ++lr) {
     uint e0 = 0u, e1 = 0u, e2 = 0u, e3 = 0u, e4 = 0u, e5 = 0u;
     const int gr = int(r) + lr - half_w;
-    if (gr >= 0 && gr < int(prm.rows)) {
+    const bool inside = int(c) - half_w >= 0 && int(c) + half_w < int(prm.cols);
+    if (gr >= 0 && gr < int(prm.rows) && inside) {
+      // The window row's w bytes lie in at most 3 words: load those once (nbr_at would load
+      // one word per cell) and gather bit k of every byte with row_edge_bits.
+      const uint first = uint(gr) * prm.cols + uint(int(c) - half_w);  // byte of lc = 0
+      const uint fw = first >> 2u, lw = (first + uint(w) - 1u) >> 2u, skip = first & 3u;
+      const uint w0 = nbr_words[fw];
+      const uint w1 = lw > fw ? nbr_words[fw + 1u] : 0u;
+      const uint w2 = lw > fw + 1u ? nbr_words[fw + 2u] : 0u;
+      e0 = row_edge_bits(w0, w1, w2, 0u, skip, full);
+      e1 = row_edge_bits(w0, w1, w2, 1u, skip, full);
+      e2 = row_edge_bits(w0, w1, w2, 2u, skip, full);
+      e3 = row_edge_bits(w0, w1, w2, 3u, skip, full);
+      e4 = row_edge_bits(w0, w1, w2, 4u, skip, full);
+      e5 = row_edge_bits(w0, w1, w2, 5u, skip, full);
+    } else if (gr >= 0 && gr < int(prm.rows)) {
       for (int lc = 0; lc < w; ++lc) {
         const int gc = int(c) + lc - half_w;
         if (gc < 0 || gc >= int(prm.cols)) continue;
